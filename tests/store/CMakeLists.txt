@@ -1,0 +1,1 @@
+seedlab_test(store_tests DEPS seedlab_store)

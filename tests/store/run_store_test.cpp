@@ -1,0 +1,158 @@
+// Run store: round trip, filters, liveness of killed runs, and a SIGKILL in the middle of writes.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "store/atomic_file.hpp"
+#include "store/run_store.hpp"
+
+using namespace dem::store;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path tempDb(const std::string& name) {
+  auto dir = fs::temp_directory_path() / ("seedlab-store-test-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto p = dir / name;
+  fs::remove(p);
+  fs::remove(p.string() + "-wal");
+  fs::remove(p.string() + "-shm");
+  return p;
+}
+}  // namespace
+
+TEST_CASE("run store records a run from start to finish", "[store]") {
+  auto path = tempDb("roundtrip.sqlite");
+  auto store = RunStore::open(path.string());
+  REQUIRE(store);
+  NewRun nr{.rig = "sphere_drop", .params = {{"drop.height_m", 0.2}}, .seed = 42, .codeVersion = "test",
+            .outDir = "/tmp/x", .campaign = "c1", .pointKey = "p3"};
+  auto id = store->begin(nr);
+  REQUIRE(id);
+  auto rec = store->get(*id);
+  REQUIRE(rec);
+  CHECK(rec->status == RunStatus::Running);
+  CHECK(rec->processAlive);  // this process
+  CHECK(rec->effectiveStatus() == RunStatus::Running);
+  CHECK(rec->params["drop.height_m"].get<double>() == 0.2);
+  CHECK(rec->seed == 42);
+  REQUIRE(store->finish(*id, RunStatus::Done, {{"e", 0.5}}, {"/tmp/x/result.json"}));
+  rec = store->get(*id);
+  REQUIRE(rec);
+  CHECK(rec->status == RunStatus::Done);
+  CHECK(rec->measured["e"].get<double>() == 0.5);
+  CHECK(rec->files == std::vector<std::string>{"/tmp/x/result.json"});
+  CHECK(!rec->endedAt.empty());
+  CHECK(rec->endedAt >= rec->startedAt);
+
+  auto byCampaign = store->list({.rig = {}, .status = std::nullopt, .campaign = "c1", .pointKey = "p3", .limit = 0});
+  REQUIRE(byCampaign);
+  CHECK(byCampaign->size() == 1);
+  auto other = store->list({.rig = "drop_tower", .status = std::nullopt, .campaign = {}, .pointKey = {}, .limit = 0});
+  REQUIRE(other);
+  CHECK(other->empty());
+  CHECK(!store->finish(9999, RunStatus::Done, nullptr, {}));
+}
+
+TEST_CASE("a run whose process died reads as interrupted, never done", "[store]") {
+  auto path = tempDb("dead.sqlite");
+  pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    auto store = RunStore::open(path.string());
+    if (!store) ::_exit(3);
+    if (!store->begin({.rig = "r", .params = {}, .seed = 1, .codeVersion = "t", .outDir = "", .campaign = {}, .pointKey = {}}))
+      ::_exit(4);
+    ::pause();  // "running" until killed
+    ::_exit(0);
+  }
+  // Wait until the child's record exists, then kill it hard.
+  for (int i = 0; i < 500; ++i) {
+    auto s = RunStore::open(path.string());
+    if (s) {
+      auto l = s->list();
+      if (l && !l->empty()) break;
+    }
+    ::usleep(10000);
+  }
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  auto store = RunStore::open(path.string());
+  REQUIRE(store);
+  auto runs = store->list();
+  REQUIRE(runs);
+  REQUIRE(runs->size() == 1);
+  CHECK(runs->front().status == RunStatus::Running);
+  CHECK_FALSE(runs->front().processAlive);
+  CHECK(runs->front().effectiveStatus() == RunStatus::Interrupted);
+  auto reaped = store->reapDead();
+  REQUIRE(reaped);
+  CHECK(*reaped == 1);
+  CHECK(store->get(runs->front().id)->status == RunStatus::Interrupted);
+}
+
+TEST_CASE("SIGKILL in the middle of writes leaves every finished run intact", "[store]") {
+  auto path = tempDb("kill.sqlite");
+  for (int round = 0; round < 3; ++round) {
+    pid_t child = ::fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {
+      auto store = RunStore::open(path.string());
+      if (!store) ::_exit(3);
+      for (int i = 0;; ++i) {
+        auto id = store->begin({.rig = "r", .params = {{"i", i}}, .seed = static_cast<std::uint64_t>(i),
+                                .codeVersion = "t", .outDir = "", .campaign = {}, .pointKey = {}});
+        if (!id) ::_exit(4);
+        // measured carries a checksum of the record so that a torn write would be visible.
+        if (!store->finish(*id, RunStatus::Done, {{"id", *id}, {"twice_seed", 2 * i}}, {"f" + std::to_string(*id)}))
+          ::_exit(5);
+      }
+    }
+    ::usleep(static_cast<useconds_t>(60000 + 37000 * round));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    REQUIRE(WIFSIGNALED(status));
+  }
+  auto store = RunStore::open(path.string());
+  REQUIRE(store);
+  CHECK(store->integrityCheck() == "ok");
+  auto runs = store->list();
+  REQUIRE(runs);
+  REQUIRE(runs->size() > 3);
+  int done = 0, notDone = 0;
+  for (const auto& r : *runs) {
+    if (r.status == RunStatus::Done) {
+      ++done;
+      CHECK(r.measured["id"].get<std::int64_t>() == r.id);
+      CHECK(r.measured["twice_seed"].get<std::int64_t>() == 2 * static_cast<std::int64_t>(r.seed));
+      CHECK(r.files == std::vector<std::string>{"f" + std::to_string(r.id)});
+    } else {
+      ++notDone;
+      CHECK(r.effectiveStatus() == RunStatus::Interrupted);
+      CHECK(r.measured.is_null());
+    }
+  }
+  CHECK(done > 0);
+  CHECK(notDone <= 3);  // at most the one in flight per killed process
+}
+
+TEST_CASE("atomic file write replaces the whole file", "[store]") {
+  auto dir = fs::temp_directory_path() / ("seedlab-atomic-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto f = dir / "a.json";
+  REQUIRE(writeFileAtomic(f, "first"));
+  REQUIRE(writeFileAtomic(f, "second, longer"));
+  std::ifstream in(f);
+  std::string s((std::istreambuf_iterator<char>(in)), {});
+  CHECK(s == "second, longer");
+  int leftovers = 0;
+  for (auto& e : fs::directory_iterator(dir)) leftovers += e.path().filename() != "a.json";
+  CHECK(leftovers == 0);
+  CHECK_FALSE(writeFileAtomic(dir / "no-such-folder" / "x", "y"));
+}
