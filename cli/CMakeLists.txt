@@ -8,7 +8,7 @@ target_link_libraries(seedlab_cli
   PUBLIC seedlab_rigs seedlab_store seedlab_bench CLI11::CLI11 tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog
   PRIVATE seedlab_options)
-target_compile_definitions(seedlab_cli PRIVATE SEEDLAB_DEFAULT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+target_compile_definitions(seedlab_cli PRIVATE SEEDLAB_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 
 add_executable(seedlab main.cpp)
 target_link_libraries(seedlab PRIVATE seedlab_cli seedlab_options)

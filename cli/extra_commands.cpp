@@ -1,0 +1,9 @@
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.hpp"
+
+namespace dem::cli {
+
+void registerExtraCommands(CLI::App&) {}
+
+}  // namespace dem::cli

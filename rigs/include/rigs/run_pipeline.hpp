@@ -1,0 +1,46 @@
+#pragma once
+/// One recorded rig run, start to finish: staging folder, run store record, result.json,
+/// atomic publication of the files. Shared by the CLI, calibration campaigns and diagnosis.
+///
+/// Output layout of a finished run in `outDir`:
+///   config.json   the fully resolved parameters (with the random seed)
+///   result.json   the fixed-layout result (RigResult::toJson), written last
+///   ...           the rig's own files (CSV series, PNG frames, MP4)
+/// While running, everything goes to `outDir/.staging-<pid>`; only a finished run moves its
+/// files into `outDir`, so a failed or killed run never leaves a half-written result.
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "rigs/rig.hpp"
+#include "store/run_store.hpp"
+
+namespace dem::rigs {
+
+struct RunRequest {
+  std::string rigName;                       ///< registry name
+  ParamSet params;                           ///< resolved against the rig's schema
+  std::filesystem::path outDir;              ///< created if missing
+  std::filesystem::path dataDir;
+  store::RunStore* store = nullptr;          ///< null = not recorded
+  std::string campaign, pointKey;            ///< campaign bookkeeping (empty for a lone run)
+  std::string codeVersion;
+  std::map<std::string, std::string> extraFiles;  ///< written into the run folder first (name -> text)
+  Progress* progress = nullptr;
+  const std::atomic<bool>* stop = nullptr;
+};
+
+struct RunOutcome {
+  store::RunStatus status = store::RunStatus::Failed;
+  std::int64_t runId = 0;                    ///< 0 if not recorded
+  std::optional<RigResult> result;           ///< set when Done
+  std::string message;                       ///< error / interruption message
+};
+
+/// Runs the rig and records it. Never throws; errors come back in RunOutcome::message.
+RunOutcome executeRun(const RunRequest& request);
+
+}  // namespace dem::rigs

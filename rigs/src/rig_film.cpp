@@ -1,0 +1,65 @@
+#include "rig_film.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "media/png_io.hpp"
+
+namespace dem::rigs {
+
+RigFilm::RigFilm(RunContext& ctx, std::string name) : mCtx(ctx), mName(std::move(name)) {
+  const auto& p = ctx.params;
+  mVideo = p.boolean("video.enabled");
+  mWidth = static_cast<int>(p.integer("video.width")) & ~1;
+  mHeight = static_cast<int>(p.integer("video.height")) & ~1;
+  mFps = static_cast<int>(std::lround(p.real("video.fps")));
+  mCapturePeriod = 1.0 / (p.real("video.fps") * p.real("video.slowmo"));
+}
+
+void RigFilm::begin(const WorldView& view, const Vec3& target, double viewHeight) {
+  if (!mRenderer) {
+    auto r = render::SceneRenderer::create();
+    if (!r) throw std::runtime_error("renderer: " + r.error());
+    mRenderer.emplace(std::move(*r));
+  }
+  mCamera = render::Camera::frontView(target, mHeight / viewHeight, mWidth, mHeight);
+  mStyle.scaleBar = true;
+  mStyle.background = {0.96, 0.96, 0.94, 1.0};
+  mStyle.planeExtent = 0.6 * viewHeight * mWidth / mHeight;
+  if (mVideo) {
+    auto ok = mWriter.open(mCtx.outDir / (mName + ".mp4"), mWidth, mHeight, mFps);
+    if (!ok) throw std::runtime_error("video: " + ok.error());
+  }
+  mNextCapture = view.time;
+  mStarted = true;
+}
+
+media::Image RigFilm::draw(const WorldView& view, const std::string&) {
+  auto img = mRenderer->render(view, mCamera, mStyle);
+  if (!img) throw std::runtime_error("renderer: " + img.error());
+  return std::move(*img);
+}
+
+void RigFilm::frame(const WorldView& view, const std::string& label) {
+  if (!mStarted || !mVideo || view.time + 1e-12 < mNextCapture) return;
+  mNextCapture += mCapturePeriod;
+  auto img = draw(view, label);
+  if (auto ok = mWriter.write(img); !ok) throw std::runtime_error("video: " + ok.error());
+}
+
+void RigFilm::finish(const WorldView& view, const std::string& caption, std::vector<std::string>& files) {
+  if (!mStarted) return;
+  auto img = draw(view, caption);
+  if (auto ok = media::writePng(mCtx.outDir / (mName + ".png"), img); !ok) throw std::runtime_error("png: " + ok.error());
+  files.push_back(mName + ".png");
+  if (mVideo) {
+    if (auto ok = mWriter.close(); !ok) throw std::runtime_error("video: " + ok.error());
+    files.push_back(mName + ".mp4");
+  }
+  mStarted = false;
+}
+
+long long RigFilm::framesWritten() const { return mWriter.framesWritten(); }
+
+}  // namespace dem::rigs

@@ -1,0 +1,162 @@
+#include "rigs/run_pipeline.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+
+#include <fmt/format.h>
+
+#include "store/atomic_file.hpp"
+
+namespace dem::rigs {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json summary(const RigResult& r) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"quantity", r.quantity},
+          {"unit", r.unit},
+          {"instrument_mean", num(r.instrument.mean())},
+          {"instrument_sd", num(r.instrument.sd())},
+          {"truth_mean", num(r.truth.mean())},
+          {"truth_sd", num(r.truth.sd())},
+          {"n", r.instrument.values.size()}};
+}
+
+}  // namespace
+
+RunOutcome executeRun(const RunRequest& req) {
+  RunOutcome out;
+  const RigInfo* info = findRig(req.rigName);
+  if (!info) {
+    out.message = fmt::format("unknown rig '{}'", req.rigName);
+    return out;
+  }
+  std::error_code ec;
+  fs::create_directories(req.outDir, ec);
+  if (ec) {
+    out.message = fmt::format("cannot create output folder '{}': {}", req.outDir.string(), ec.message());
+    return out;
+  }
+  // Staging folders of runs whose process is gone (killed) are debris: clear them.
+  for (const auto& e : fs::directory_iterator(req.outDir, ec)) {
+    auto name = e.path().filename().string();
+    if (name.rfind(".staging-", 0) != 0) continue;
+    long pid = std::strtol(name.c_str() + 9, nullptr, 10);
+    if (pid > 0 && pid != ::getpid() && !store::processAlive(pid, 0)) fs::remove_all(e.path(), ec);
+  }
+  const fs::path staging = req.outDir / fmt::format(".staging-{}", ::getpid());
+  fs::remove_all(staging, ec);
+  fs::create_directories(staging, ec);
+  if (ec) {
+    out.message = fmt::format("cannot create staging folder '{}': {}", staging.string(), ec.message());
+    return out;
+  }
+
+  if (req.store) {
+    store::NewRun nr{.rig = req.rigName,
+                     .params = req.params.json(),
+                     .seed = static_cast<std::uint64_t>(req.params.integer("run.random_seed")),
+                     .codeVersion = req.codeVersion,
+                     .outDir = fs::absolute(req.outDir).string(),
+                     .campaign = req.campaign,
+                     .pointKey = req.pointKey};
+    auto id = req.store->begin(nr);
+    if (!id) {
+      fs::remove_all(staging, ec);
+      out.message = id.error();
+      return out;
+    }
+    out.runId = *id;
+  }
+
+  auto finish = [&](store::RunStatus st, const nlohmann::json& measured, const std::vector<std::string>& files) {
+    out.status = st;
+    if (req.store && out.runId > 0) {
+      if (auto r = req.store->finish(out.runId, st, measured, files, out.message); !r) {
+        out.message += (out.message.empty() ? "" : "; ") + r.error();
+        if (st == store::RunStatus::Done) out.status = store::RunStatus::Failed;
+      }
+    }
+  };
+
+  auto writeStaged = [&](const std::string& name, const std::string& text) -> bool {
+    if (auto r = store::writeFileAtomic(staging / name, text); !r) {
+      out.message = r.error();
+      return false;
+    }
+    return true;
+  };
+
+  if (!writeStaged("config.json", req.params.json().dump(2) + "\n")) {
+    fs::remove_all(staging, ec);
+    finish(store::RunStatus::Failed, nullptr, {});
+    return out;
+  }
+  for (const auto& [name, text] : req.extraFiles) {
+    if (!writeStaged(name, text)) {
+      fs::remove_all(staging, ec);
+      finish(store::RunStatus::Failed, nullptr, {});
+      return out;
+    }
+  }
+
+  auto silent = Progress::silent();
+  RunContext ctx{.params = req.params,
+                 .outDir = staging,
+                 .dataDir = req.dataDir,
+                 .progress = req.progress ? req.progress : &silent,
+                 .stop = req.stop};
+  std::expected<RigResult, std::string> result = std::unexpected(std::string("not run"));
+  try {
+    auto rig = info->make();
+    result = rig->run(ctx);
+  } catch (const Interrupted&) {
+    fs::remove_all(staging, ec);
+    out.message = "interrupted by the user";
+    finish(store::RunStatus::Interrupted, nullptr, {});
+    return out;
+  } catch (const std::exception& e) {
+    result = std::unexpected(std::string(e.what()));
+  }
+  if (!result) {
+    fs::remove_all(staging, ec);
+    out.message = result.error();
+    finish(store::RunStatus::Failed, nullptr, {});
+    return out;
+  }
+
+  // Publish: the rig's files and the config first, result.json last.
+  result->rig = req.rigName;
+  std::vector<std::string> files = {"config.json"};
+  for (const auto& [name, text] : req.extraFiles) files.push_back(name);
+  for (const auto& f : result->files) files.push_back(f);
+  result->files = files;
+  if (!writeStaged("result.json", result->toJson(req.params).dump(2) + "\n")) {
+    fs::remove_all(staging, ec);
+    finish(store::RunStatus::Failed, nullptr, {});
+    return out;
+  }
+  files.push_back("result.json");
+  std::vector<std::string> published;
+  for (const auto& f : files) {
+    fs::path dst = req.outDir / f;
+    fs::create_directories(dst.parent_path(), ec);
+    fs::rename(staging / f, dst, ec);
+    if (ec) {
+      out.message = fmt::format("cannot move '{}' into '{}': {}", f, req.outDir.string(), ec.message());
+      fs::remove_all(staging, ec);
+      finish(store::RunStatus::Failed, nullptr, published);
+      return out;
+    }
+    published.push_back(fs::absolute(dst).string());
+  }
+  fs::remove_all(staging, ec);
+  out.result = std::move(*result);
+  finish(store::RunStatus::Done, summary(*out.result), published);
+  return out;
+}
+
+}  // namespace dem::rigs

@@ -1,0 +1,184 @@
+// End-to-end checks of the seedlab binary: listing, version, bad input, output layout, and the
+// fate of interrupted runs. Each runs the real executable in a subprocess.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "media/video_writer.hpp"
+#include "store/run_store.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Output {
+  int code = -1;
+  std::string text;
+};
+
+fs::path scratch(const std::string& name) {
+  auto dir = fs::temp_directory_path() / ("seedlab-e2e-" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir;
+}
+
+Output runSeedlab(const std::string& args) {
+  std::string cmd = std::string(SEEDLAB_BINARY) + " " + args + " 2>&1";
+  Output out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) out.text += buf;
+  int status = ::pclose(p);
+  out.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return out;
+}
+
+pid_t spawnSeedlab(const std::vector<std::string>& args) {
+  pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(SEEDLAB_BINARY));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(SEEDLAB_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+nlohmann::json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+/// Waits until the store holds a 'running' record (the run has started its loop).
+bool waitForRunning(const fs::path& db) {
+  for (int i = 0; i < 300; ++i) {
+    if (fs::exists(db)) {
+      auto s = dem::store::RunStore::open(db.string());
+      if (s) {
+        auto l = s->list({.rig = {}, .status = dem::store::RunStatus::Running, .campaign = {}, .pointKey = {}, .limit = 0});
+        if (l && !l->empty()) return true;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("seedlab rigs lists every rig, one per line, name first", "[cli]") {
+  auto out = runSeedlab("rigs");
+  CHECK(out.code == 0);
+  CHECK(out.text.rfind("sphere_drop ", 0) == 0);
+}
+
+TEST_CASE("seedlab --version names the git commit", "[cli]") {
+  auto out = runSeedlab("--version");
+  CHECK(out.code == 0);
+  CHECK_THAT(out.text, Catch::Contains("commit"));
+}
+
+TEST_CASE("bad input exits non-zero with one clear line and leaves nothing behind", "[cli]") {
+  auto dir = scratch("bad");
+  auto db = dir.string() + ".sqlite";
+  auto cfg = scratch("typo.toml");
+  std::ofstream(cfg) << "[drop]\nhieght_m = 0.3\n";
+  struct Case {
+    std::string args, expect;
+  };
+  std::vector<Case> cases = {
+      {"run nosuchrig", "unknown rig 'nosuchrig'"},
+      {"run sphere_drop --config " + cfg.string(), "unknown key 'drop.hieght_m'"},
+      {"run sphere_drop --set engine.time_step_s=-1e-6", "engine.time_step_s"},
+      {"run sphere_drop --set data.materials=/no/such/materials.json", "/no/such/materials.json"},
+  };
+  for (const auto& c : cases) {
+    auto out = runSeedlab(c.args + " --out " + dir.string() + " --store " + db);
+    INFO(c.args << " -> " << out.text);
+    CHECK(out.code != 0);
+    CHECK_THAT(out.text, Catch::Contains(c.expect));
+    CHECK(std::count(out.text.begin(), out.text.end(), '\n') == 1);
+    CHECK_FALSE(fs::exists(dir));
+  }
+}
+
+TEST_CASE("a run writes config, result, PNG and MP4 and records itself", "[cli][slow]") {
+  auto dir = scratch("ok");
+  auto db = dir.string() + ".sqlite";
+  auto out = runSeedlab("run sphere_drop --out " + dir.string() + " --store " + db + " --set video.width=320 --set video.height=240");
+  INFO(out.text);
+  REQUIRE(out.code == 0);
+  for (auto f : {"config.toml", "config.json", "result.json", "sphere_drop.png", "sphere_drop.mp4", "trajectory.csv"})
+    CHECK(fs::exists(dir / f));
+  auto result = readJson(dir / "result.json");
+  for (auto k : {"rig", "quantity", "unit", "instrument", "truth", "preset", "engine", "params"}) CHECK(result.contains(k));
+  CHECK(result["rig"] == "sphere_drop");
+  CHECK(result["instrument"]["values"].size() == 1);
+  CHECK(result["params"]["run.random_seed"].is_number_integer());
+  // The restitution the engine gives back is the input one (physics.md 1.2), within 2 %.
+  CHECK(result["truth"]["mean"].get<double>() == Approx(0.5).epsilon(0.02));
+  auto cfg = readJson(dir / "config.json");
+  CHECK(cfg == result["params"]);
+  auto video = dem::media::probeVideo(dir / "sphere_drop.mp4");
+  REQUIRE(video);
+  CHECK(video->codec == "h264");
+  CHECK(video->width == 320);
+  CHECK(video->frames == result["extra"]["video_frames"].get<long long>());
+  int staging = 0;
+  for (auto& e : fs::directory_iterator(dir)) staging += e.path().filename().string().rfind(".staging", 0) == 0;
+  CHECK(staging == 0);
+  auto store = dem::store::RunStore::open(db);
+  REQUIRE(store);
+  auto runs = store->list();
+  REQUIRE(runs);
+  REQUIRE(runs->size() == 1);
+  CHECK(runs->front().status == dem::store::RunStatus::Done);
+  CHECK(runs->front().measured["quantity"] == "restitution");
+}
+
+TEST_CASE("SIGINT and SIGKILL never leave a run marked done; the next run works", "[cli][slow]") {
+  auto dir = scratch("killed");
+  auto db = dir.string() + ".sqlite";
+  std::vector<std::string> longRun = {"run", "sphere_drop", "--out", dir.string(), "--store", db, "--no-video",
+                                      "--set", "drop.height_m=5", "--set", "engine.time_step_s=1e-7"};
+  for (int sig : {SIGINT, SIGKILL}) {
+    pid_t pid = spawnSeedlab(longRun);
+    REQUIRE(waitForRunning(db));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (sig == SIGINT) {
+      REQUIRE(WIFEXITED(status));
+      CHECK(WEXITSTATUS(status) == 130);
+    }
+    CHECK_FALSE(fs::exists(dir / "result.json"));
+    auto store = dem::store::RunStore::open(db);
+    REQUIRE(store);
+    auto runs = store->list();
+    REQUIRE(runs);
+    REQUIRE(!runs->empty());
+    CHECK(runs->front().effectiveStatus() == dem::store::RunStatus::Interrupted);
+  }
+  auto listing = runSeedlab("runs --store " + db);
+  CHECK_THAT(listing.text, Catch::Contains("interrupted"));
+  CHECK_THAT(listing.text, Catch::Contains("gone"));  // the SIGKILLed one: 'running' with a dead process
+  auto ok = runSeedlab("run sphere_drop --no-video --out " + dir.string() + " --store " + db);
+  CHECK(ok.code == 0);
+  CHECK(fs::exists(dir / "result.json"));
+}
