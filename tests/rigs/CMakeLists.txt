@@ -1,0 +1,1 @@
+seedlab_test(rigs_tests DEPS seedlab_rigs)
