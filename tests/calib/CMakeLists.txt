@@ -1,0 +1,1 @@
+seedlab_test(calib_tests DEPS seedlab_calib)
