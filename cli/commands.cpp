@@ -214,6 +214,7 @@ void registerCommands(CLI::App& app) {
   runs->callback([rs] { setExitCode(runsCommand(*rs)); });
 
   registerExtraCommands(app);
+  registerRigCommands(app);
 }
 
 }  // namespace dem::cli

@@ -27,4 +27,6 @@ constexpr int cExitOk = 0, cExitFailed = 1, cExitUsage = 2, cExitInterrupted = 1
 namespace dem::cli {
 /// Subcommands of later issues (materials, verify, bench, doe, ...), in extra_commands.cpp.
 void registerExtraCommands(CLI::App& app);
+/// `seedlab sweep` and `seedlab demo`, in rig_commands.cpp.
+void registerRigCommands(CLI::App& app);
 }  // namespace dem::cli

@@ -54,14 +54,16 @@ std::expected<nlohmann::json, std::string> loadTomlFile(const std::filesystem::p
   if (!in) return std::unexpected(fmt::format("{}: cannot read the config file (does it exist?)", path.string()));
   std::stringstream buf;
   buf << in.rdbuf();
-  toml::parse_result parsed = toml::parse(buf.str(), path.string());
-  if (!parsed) {
-    const auto& err = parsed.error();
+  // Debian's toml++ is built with exceptions: parse errors arrive as toml::parse_error.
+  toml::table parsed;
+  try {
+    parsed = toml::parse(buf.str(), path.string());
+  } catch (const toml::parse_error& err) {
     return std::unexpected(fmt::format("{}:{}:{}: TOML syntax error: {}", path.string(), err.source().begin.line,
                                        err.source().begin.column, err.description()));
   }
   nlohmann::json flat = nlohmann::json::object();
-  if (auto r = flatten(parsed.table(), "", flat); !r) return std::unexpected(path.string() + ": " + r.error());
+  if (auto r = flatten(parsed, "", flat); !r) return std::unexpected(path.string() + ": " + r.error());
   return flat;
 }
 
@@ -72,12 +74,14 @@ std::expected<std::pair<std::string, nlohmann::json>, std::string> parseOverride
   std::string key = text.substr(0, eq);
   std::string value = text.substr(eq + 1);
   while (!key.empty() && key.back() == ' ') key.pop_back();
-  toml::parse_result parsed = toml::parse("v = " + value);
-  if (parsed) {
-    if (auto node = parsed.table().get("v")) {
+  try {
+    toml::table parsed = toml::parse("v = " + value);
+    if (auto node = parsed.get("v")) {
       auto j = nodeToJson(*node, key);
       if (j) return std::pair{key, *j};
     }
+  } catch (const toml::parse_error&) {
+    // not a TOML value: taken as a bare string below
   }
   return std::pair{key, nlohmann::json(value)};
 }
@@ -133,6 +137,7 @@ toml::array toTomlArray(const nlohmann::json& arr) {
 std::string toToml(const rigs::ParamSet& params) {
   toml::table root;
   for (auto it = params.json().begin(); it != params.json().end(); ++it) {
+    if (it.value().is_null()) continue;  // unset (nullable) keys: absent in TOML means the same
     toml::table* t = &root;
     std::string key = it.key();
     std::size_t pos;

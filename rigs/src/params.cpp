@@ -57,6 +57,7 @@ std::string ParamSpec::allowedText() const {
 }
 
 std::expected<nlohmann::json, std::string> ParamSpec::check(const nlohmann::json& v) const {
+  if (nullable && v.is_null()) return v;
   auto fail = [&] {
     return std::unexpected(fmt::format("key '{}': value {} is not allowed; expected {}{}", key, v.dump(),
                                        allowedText(), unit.empty() || unit == "1" ? "" : " (unit: " + unit + ")"));
@@ -136,6 +137,13 @@ ParamSchema& ParamSchema::choice(std::string key, std::string def, std::vector<s
   return add({.key = std::move(key), .type = ParamType::Choice, .defaultValue = def, .min = 0, .max = 0,
               .minExclusive = false, .choices = std::move(choices), .unit = "", .help = std::move(help)});
 }
+ParamSchema& ParamSchema::optionalReal(std::string key, double lo, double hi, std::string unit, std::string help,
+                                       bool loExclusive) {
+  return add({.key = std::move(key), .type = ParamType::Real, .defaultValue = nullptr, .min = lo, .max = hi,
+              .minExclusive = loExclusive, .choices = {}, .unit = std::move(unit), .help = std::move(help),
+              .nullable = true});
+}
+
 ParamSchema& ParamSchema::realList(std::string key, std::vector<double> def, double lo, double hi,
                                    std::string unit, std::string help) {
   return add({.key = std::move(key), .type = ParamType::RealList, .defaultValue = def, .min = lo, .max = hi,
@@ -193,6 +201,11 @@ long long ParamSet::integer(const std::string& key) const { return at(key).get<l
 bool ParamSet::boolean(const std::string& key) const { return at(key).get<bool>(); }
 std::string ParamSet::text(const std::string& key) const { return at(key).get<std::string>(); }
 std::vector<double> ParamSet::realList(const std::string& key) const { return at(key).get<std::vector<double>>(); }
+std::optional<double> ParamSet::optionalReal(const std::string& key) const {
+  const auto& v = at(key);
+  if (v.is_null()) return std::nullopt;
+  return v.get<double>();
+}
 
 std::expected<ParamSet, std::string> resolveParams(const ParamSchema& schema, const nlohmann::json& overrides,
                                                    const std::string& source) {

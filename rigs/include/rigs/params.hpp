@@ -7,6 +7,7 @@
 /// schema; the rig then reads the resolved, validated values from a ParamSet.
 #include <expected>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@ struct ParamSpec {
   std::vector<std::string> choices;  ///< allowed words for Choice
   std::string unit;                ///< e.g. "m", "s", "1" (dimensionless)
   std::string help;                ///< one line
+  bool nullable = false;           ///< null is allowed and means "not set here" (e.g. take it from the data file)
 
   /// "a number in (0, 0.001]", "one of plane, frozen, live", ... for error messages.
   std::string allowedText() const;
@@ -46,6 +48,9 @@ class ParamSchema {
   ParamSchema& boolean(std::string key, bool def, std::string help);
   ParamSchema& text(std::string key, std::string def, std::string help);
   ParamSchema& choice(std::string key, std::string def, std::vector<std::string> choices, std::string help);
+  /// A real that may stay unset (null, the default): e.g. a material value taken from the data file.
+  ParamSchema& optionalReal(std::string key, double lo, double hi, std::string unit, std::string help,
+                            bool loExclusive = false);
   ParamSchema& realList(std::string key, std::vector<double> def, double lo, double hi, std::string unit,
                         std::string help);
   /// Changes the default of a declared key (a rig's own default for a common setting).
@@ -74,6 +79,8 @@ class ParamSet {
   bool boolean(const std::string& key) const;
   std::string text(const std::string& key) const;
   std::vector<double> realList(const std::string& key) const;
+  /// Value of an optionalReal key; nullopt when unset.
+  std::optional<double> optionalReal(const std::string& key) const;
   bool has(const std::string& key) const { return mValues.contains(key); }
   /// Sets a value without checking (for programs that build sets in code, e.g. tests).
   void set(const std::string& key, nlohmann::json value) { mValues[key] = std::move(value); }

@@ -1,0 +1,13 @@
+#pragma once
+/// PilingBox: see docs in rigs/src/piling_box.cpp and ../shared/docs/rigs.md.
+#include "rigs/rig.hpp"
+
+namespace dem::rigs {
+
+class PilingBox final : public Rig {
+ public:
+  ParamSchema schema() const override;
+  std::expected<RigResult, std::string> run(RunContext& ctx) override;
+};
+
+}  // namespace dem::rigs
