@@ -1,0 +1,1 @@
+seedlab_test(media_tests DEPS seedlab_media)

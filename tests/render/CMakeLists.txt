@@ -1,0 +1,1 @@
+seedlab_test(render_tests DEPS seedlab_render seedlab_media)
