@@ -67,6 +67,62 @@ std::expected<nlohmann::json, std::string> loadTomlFile(const std::filesystem::p
   return flat;
 }
 
+namespace {
+std::expected<nlohmann::json, std::string> toNested(const toml::node& node, const std::string& key) {
+  if (auto t = node.as_table()) {
+    nlohmann::json obj = nlohmann::json::object();
+    for (const auto& [k, v] : *t) {
+      auto j = toNested(v, key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()));
+      if (!j) return j;
+      obj[std::string(k.str())] = *j;
+    }
+    return obj;
+  }
+  if (auto a = node.as_array()) {
+    nlohmann::json arr = nlohmann::json::array();
+    for (const auto& e : *a) {
+      auto j = toNested(e, key);
+      if (!j) return j;
+      arr.push_back(*j);
+    }
+    return arr;
+  }
+  return nodeToJson(node, key);
+}
+
+void flattenInto(const nlohmann::json& j, const std::string& prefix, nlohmann::json& out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it.value().is_object())
+      flattenInto(it.value(), key, out);
+    else
+      out[key] = it.value();
+  }
+}
+}  // namespace
+
+std::expected<nlohmann::json, std::string> loadTomlDocument(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return std::unexpected(fmt::format("{}: cannot read the file (does it exist?)", path.string()));
+  std::stringstream buf;
+  buf << in.rdbuf();
+  try {
+    toml::table parsed = toml::parse(buf.str(), path.string());
+    auto j = toNested(parsed, "");
+    if (!j) return std::unexpected(path.string() + ": " + j.error());
+    return *j;
+  } catch (const toml::parse_error& err) {
+    return std::unexpected(fmt::format("{}:{}:{}: TOML syntax error: {}", path.string(), err.source().begin.line,
+                                       err.source().begin.column, err.description()));
+  }
+}
+
+nlohmann::json flattenJson(const nlohmann::json& nested) {
+  nlohmann::json out = nlohmann::json::object();
+  flattenInto(nested, "", out);
+  return out;
+}
+
 std::expected<std::pair<std::string, nlohmann::json>, std::string> parseOverride(const std::string& text) {
   auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)

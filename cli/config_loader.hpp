@@ -16,6 +16,12 @@ namespace dem::cli {
 /// line and column of a syntax error).
 std::expected<nlohmann::json, std::string> loadTomlFile(const std::filesystem::path& path);
 
+/// Reads a TOML file into nested JSON (tables -> objects, arrays of tables -> arrays).
+std::expected<nlohmann::json, std::string> loadTomlDocument(const std::filesystem::path& path);
+
+/// Flattens nested JSON objects into dotted keys ({"a": {"b": 1}} -> {"a.b": 1}).
+nlohmann::json flattenJson(const nlohmann::json& nested);
+
 /// Parses one override "key=value"; the value is read as a TOML value (numbers, true/false,
 /// [lists], "strings"); a bare word that is not valid TOML is taken as a string.
 std::expected<std::pair<std::string, nlohmann::json>, std::string> parseOverride(const std::string& text);

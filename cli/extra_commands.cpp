@@ -1,14 +1,23 @@
 // Subcommands built on the later libraries: doe (calib/), and the ones wired as their
 // libraries land (materials, verify, bench).
+#include <unistd.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "bench/render_bench.hpp"
+#include "bench/settle_bench.hpp"
+#include "calib/campaign.hpp"
 #include "calib/design_table.hpp"
 #include "calib/response_surface.hpp"
 #include "cli/commands.hpp"
+#include "cli/config_loader.hpp"
+#include "cli/paths.hpp"
+#include "particles/material_db.hpp"
+#include "rigs/progress.hpp"
 
 namespace dem::cli {
 
@@ -43,9 +52,102 @@ int doeAnalyze(const DoeAnalyzeOptions& o) {
   return cExitOk;
 }
 
+struct CalibrateOptions {
+  std::string plan, out, store;
+  long long jobs = -1;
+};
+
+int calibrate(const CalibrateOptions& o) {
+  auto doc = loadTomlDocument(o.plan);
+  if (!doc) {
+    std::fprintf(stderr, "seedlab: error: %s\n", doc.error().c_str());
+    return cExitUsage;
+  }
+  if (doc->contains("set")) (*doc)["set"] = flattenJson((*doc)["set"]);
+  auto plan = calib::planFromJson(*doc, o.plan);
+  if (!plan) {
+    std::fprintf(stderr, "seedlab: error: %s\n", plan.error().c_str());
+    return cExitUsage;
+  }
+  if (o.jobs >= 0) plan->jobs = static_cast<int>(o.jobs);
+  rigs::Progress progress(stderr, ::isatty(::fileno(stderr)) != 0);
+  installSignalHandlers();
+  calib::CampaignOptions opt{.outDir = o.out.empty() ? std::filesystem::path("campaigns") / plan->name : std::filesystem::path(o.out),
+                             .storePath = o.store.empty() ? defaultStorePath() : std::filesystem::path(o.store),
+                             .dataDir = dataDir(),
+                             .codeVersion = versionString(),
+                             .progress = &progress,
+                             .stop = &stopFlag()};
+  auto result = calib::runCampaign(*plan, opt);
+  if (!result) {
+    std::fprintf(stderr, "seedlab: error: %s\n", result.error().c_str());
+    return cExitUsage;
+  }
+  if (result->interrupted) {
+    std::fprintf(stderr, "seedlab: campaign '%s' interrupted; run the same command again to finish it\n", plan->name.c_str());
+    return cExitInterrupted;
+  }
+  std::printf("campaign %s: %d runs now, %d reused, %d failed in %.1f s; report %s\n", plan->name.c_str(), result->ran,
+              result->reused, result->failed, result->wallSeconds, result->report.string().c_str());
+  return result->failed > 0 ? cExitFailed : cExitOk;
+}
+
 }  // namespace
 
 void registerExtraCommands(CLI::App& app) {
+  // materials
+  auto matFile = std::make_shared<std::string>();
+  auto* mat = app.add_subcommand("materials", "Print the resolved materials and interactions table (Table 6 by default)");
+  mat->add_option("--file", *matFile, "materials JSON file (default data/paper/materials.json)");
+  mat->callback([matFile] {
+    std::string path = matFile->empty() ? (dataDir() / "paper" / "materials.json").string() : *matFile;
+    auto db = particles::MaterialDb::load(path);
+    if (!db) {
+      std::fprintf(stderr, "seedlab: error: %s\n", db.error().c_str());
+      setExitCode(cExitUsage);
+      return;
+    }
+    db->addWallDefaults();
+    std::fputs(db->formatTable().c_str(), stdout);
+    setExitCode(cExitOk);
+  });
+
+  // bench
+  auto* bench = app.add_subcommand("bench", "Benchmarks: engine throughput (settle) and rendering (render)");
+  bench->require_subcommand(1);
+  auto so = std::make_shared<bench::SettleBenchOptions>();
+  auto* settle = bench->add_subcommand("settle", "Settle the peer lattice and time particle-steps/s, beside LIGGGHTS");
+  settle->add_option("--lattice", so->lattice, "lattice_N*.xyz written by ../shared/bench/peers/gen_lattice.py")
+      ->required()->check(CLI::ExistingFile);
+  settle->add_option("--threads", so->threads, "OpenMP threads of our engine");
+  settle->add_option("--steps", so->steps, "steps per timed block (0 = as the peer scripts)");
+  settle->add_option("--blocks", so->blocks, "timed blocks (the median is reported)");
+  settle->add_option("--settle-steps", so->settleSteps, "settling steps before timing");
+  settle->add_option("--particle", so->particle, "sphere or clump9");
+  settle->add_option("--peer-ranks", so->peerRanks, "MPI ranks for LIGGGHTS");
+  auto noPeer = std::make_shared<bool>(false);
+  settle->add_flag("--no-peer", *noPeer, "do not run LIGGGHTS beside ours");
+  settle->callback([so, noPeer] {
+    so->runPeer = !*noPeer;
+    setExitCode(bench::runSettleBench(*so));
+  });
+  auto ro = std::make_shared<bench::RenderBenchOptions>();
+  auto* render = bench->add_subcommand("render", "Time rendering and H.264 encoding at 1280x720");
+  render->add_option("--spheres", ro->sphereCounts, "sphere counts to time");
+  render->add_option("--frames", ro->frames, "frames per count");
+  render->add_option("--width", ro->width, "frame width");
+  render->add_option("--height", ro->height, "frame height");
+  render->callback([ro] { setExitCode(bench::runRenderBench(*ro)); });
+
+  auto co = std::make_shared<CalibrateOptions>();
+  auto* cal = app.add_subcommand("calibrate", "Run (or resume) a calibration campaign from a PLAN.toml");
+  cal->add_option("plan", co->plan, "campaign plan (TOML): rig, design, [[factor]] tables, [set] settings")
+      ->required()->check(CLI::ExistingFile);
+  cal->add_option("--out", co->out, "campaign folder (default campaigns/NAME)");
+  cal->add_option("--store", co->store, "run store database");
+  cal->add_option("--jobs", co->jobs, "concurrent rig runs (0 = all cores)");
+  cal->callback([co] { setExitCode(calibrate(*co)); });
+
   auto* doe = app.add_subcommand("doe", "Design of experiments: analyse a design table");
   doe->require_subcommand(1);
   auto da = std::make_shared<DoeAnalyzeOptions>();

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -182,4 +183,61 @@ TEST_CASE("SIGINT and SIGKILL never leave a run marked done; the next run works"
   auto ok = runSeedlab("run sphere_drop --no-video --out " + dir.string() + " --store " + db);
   CHECK(ok.code == 0);
   CHECK(fs::exists(dir / "result.json"));
+}
+
+TEST_CASE("a campaign killed with SIGKILL and started again runs each design point exactly once", "[cli][slow]") {
+  auto dir = scratch("campaign");
+  auto db = dir.string() + ".sqlite";
+  auto plan = scratch("plan.toml");
+  std::ofstream(plan) << R"(name = "kill-test"
+rig = "sphere_drop"
+design = "full_factorial"
+centre_points = 2
+jobs = 1
+model = "2fi"
+response = "truth"
+[[factor]]
+key = "drop.restitution"
+low = 0.3
+high = 0.7
+[[factor]]
+key = "drop.height_m"
+low = 0.05
+high = 0.1
+[set]
+"engine.time_step_s" = 5e-6
+)";
+  std::vector<std::string> args = {"calibrate", plan.string(), "--out", dir.string(), "--store", db};
+  pid_t pid = spawnSeedlab(args);
+  bool killed = false;
+  for (int i = 0; i < 3000 && !killed; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!fs::exists(db)) continue;
+    auto s = dem::store::RunStore::open(db);
+    if (!s) continue;
+    auto done = s->list({.rig = {}, .status = dem::store::RunStatus::Done, .campaign = "kill-test", .pointKey = {}, .limit = 0});
+    if (done && done->size() >= 2) {
+      ::kill(pid, SIGKILL);
+      killed = true;
+    }
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  REQUIRE(killed);
+  auto again = runSeedlab("calibrate " + plan.string() + " --out " + dir.string() + " --store " + db);
+  INFO(again.text);
+  REQUIRE(again.code == 0);
+  CHECK(fs::exists(dir / "report.md"));
+  auto s = dem::store::RunStore::open(db);
+  REQUIRE(s);
+  auto all = s->list({.rig = {}, .status = std::nullopt, .campaign = "kill-test", .pointKey = {}, .limit = 0});
+  REQUIRE(all);
+  std::map<std::string, int> doneCount;
+  for (const auto& run : *all)
+    if (run.status == dem::store::RunStatus::Done) ++doneCount[run.pointKey];
+  CHECK(doneCount.size() == 6);
+  for (const auto& [key, n] : doneCount) {
+    INFO(key);
+    CHECK(n == 1);
+  }
 }

@@ -1,0 +1,70 @@
+// Campaigns: a design of real rig runs, analysed, and reused on a second invocation.
+// (The SIGKILL-and-resume check runs the real binary: tests/cli/cli_e2e_test.cpp.)
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+
+#include "calib/campaign.hpp"
+#include "store/run_store.hpp"
+
+using namespace dem;
+namespace fs = std::filesystem;
+
+namespace {
+calib::CampaignPlan dropPlan() {
+  calib::CampaignPlan p;
+  p.name = "test-drop";
+  p.rig = "sphere_drop";
+  p.response = "truth";
+  p.design = "full_factorial";
+  p.centrePoints = 2;
+  p.jobs = 2;
+  p.model = "2fi";
+  p.factors = {{"drop.restitution", "e", 0.3, 0.7, {}}, {"drop.height_m", "H1", 0.05, 0.1, {}}};
+  p.fixed = {{"engine.time_step_s", 5e-6}};
+  return p;
+}
+
+calib::CampaignOptions options(const fs::path& dir) {
+  calib::CampaignOptions o;
+  o.outDir = dir;
+  o.storePath = dir / "runs.sqlite";
+  o.dataDir = fs::path(SEEDLAB_SOURCE_DIR) / "data";
+  o.codeVersion = "test";
+  return o;
+}
+
+fs::path scratch(const std::string& name) {
+  auto d = fs::temp_directory_path() / ("seedlab-campaign-" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST_CASE("a factorial campaign of real rig runs fits the response the rig gives", "[calib][campaign]") {
+  auto dir = scratch("fit");
+  auto r = calib::runCampaign(dropPlan(), options(dir));
+  REQUIRE(r);
+  CHECK(r->ran == 6);
+  CHECK(r->failed == 0);
+  REQUIRE(r->analysis);
+  // The rig returns the restitution it is given (physics.md 1.2): the fit's A coefficient is
+  // the half range of e (0.2) and the drop height has no effect.
+  const auto& coef = r->analysis->coefficients;
+  auto find = [&](const std::string& t) {
+    for (const auto& c : coef)
+      if (c.term == t) return c.estimate;
+    return std::nan("");
+  };
+  CHECK(find("A") == Approx(0.2).margin(0.01));
+  CHECK(std::abs(find("B")) < 0.005);
+  CHECK(fs::exists(dir / "report.md"));
+  CHECK(fs::exists(dir / "results.csv"));
+  // A second invocation reuses everything.
+  auto again = calib::runCampaign(dropPlan(), options(dir));
+  REQUIRE(again);
+  CHECK(again->ran == 0);
+  CHECK(again->reused == 6);
+}
