@@ -1,0 +1,275 @@
+// `seedlab bench settle`: reproduces ../shared/bench/peers (see README.md there). Phase A settles
+// the lattice (timed here as the "flowing" figure, with neighbour rebuilds); phase B runs 200
+// warm-up steps and then 3 timed blocks on the settled bed, exactly like the peer decks, and
+// reports the median block in particle-steps per second. The peer (LIGGGHTS) is run in the same
+// invocation on the same lattice when it is installed.
+#include "bench/settle_bench.hpp"
+
+#include <btBulletCollisionCommon.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <ctime>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "dem/world.hpp"
+
+namespace dem::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double cpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+struct Lattice {
+  std::vector<Vec3> points;
+  Vec3 box = Vec3::Zero();
+};
+
+Lattice readLattice(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("bench settle: cannot open lattice '" + path + "' (generate it with gen_lattice.py N)");
+  Lattice l;
+  std::size_t n = 0;
+  if (!(f >> n >> l.box.x() >> l.box.y() >> l.box.z())) throw std::runtime_error("bench settle: bad header in '" + path + "' (want 'N Lx Ly Lz')");
+  l.points.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 p;
+    if (!(f >> p.x() >> p.y() >> p.z())) throw std::runtime_error(fmt::format("bench settle: '{}' ends after {} of {} points", path, k, n));
+    l.points.push_back(p);
+  }
+  return l;
+}
+
+WallDef plane(const Vec3& n, double c, MaterialId m, const char* name) {
+  WallDef d;
+  d.shape = std::make_shared<btStaticPlaneShape>(btVector3(n.x(), n.y(), n.z()), c);
+  d.material = m;
+  d.name = name;
+  return d;
+}
+
+/// A 9-sphere clump that fits the bench sphere (radius R): a centre sphere and 8 at the cube corners.
+ClumpTemplate clump9(double R) {
+  ClumpTemplate t;
+  t.name = "clump9";
+  const double r = 0.45 * R, a = (R - r) / std::sqrt(3.0);
+  t.centres.push_back(Vec3::Zero());
+  t.radii.push_back(0.6 * R);
+  for (int c = 0; c < 8; ++c) {
+    t.centres.emplace_back((c & 1) ? a : -a, (c & 2) ? a : -a, (c & 4) ? a : -a);
+    t.radii.push_back(r);
+  }
+  return t;
+}
+
+std::string findPeerDir(const SettleBenchOptions& o) {
+  if (!o.peerDir.empty()) return o.peerDir;
+  if (const char* s = std::getenv("SEEDLAB_SHARED_DIR")) return std::string(s) + "/bench/peers";
+  for (const char* c : {"../shared/bench/peers", "../../shared/bench/peers", "/work/shared/bench/peers"})
+    if (std::filesystem::exists(std::string(c) + "/ligg_model.in")) return c;
+  return "../shared/bench/peers";
+}
+
+int defaultSteps(std::size_t n) { return n <= 20000 ? 2000 : (n <= 100000 ? 1000 : 500); }
+
+int runCommand(const std::string& cmd, std::string& output) {
+  output.clear();
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return -1;
+  std::array<char, 4096> buf;
+  while (fgets(buf.data(), static_cast<int>(buf.size()), p)) output += buf.data();
+  return pclose(p);
+}
+
+}  // namespace
+
+SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) {
+  const Lattice lat = readLattice(o.lattice);
+  const double R = 1.35e-3;
+  WorldSettings s;
+  s.timeStep = 1e-5;
+  s.skin = 0.5e-3;
+  s.threads = o.threads;
+  World w(s);
+  Material m;
+  m.name = "bench";
+  m.density = 1950.0;
+  m.shearModulus = 2.73e6;
+  m.poisson = 0.2;
+  const MaterialId id = w.addMaterial(m);
+  InteractionParams ip;
+  ip.restitution = 0.3;
+  ip.staticFriction = 0.5;
+  ip.rollingFriction = 0.03;
+  ip.rolling = RollingModel::ConstantTorque;
+  if (o.particle == "bonded") {
+    // A bonded soil sample: lattice neighbours closer than 1.1 (R_i + R_j) bond at t = 0.
+    BondParams bp;
+    bp.normalStiffnessPerArea = 2e9;
+    bp.shearStiffnessPerArea = 1e9;
+    bp.criticalNormalStress = 5e4;
+    bp.criticalShearStress = 5e4;
+    bp.radiusScale = 0.5;
+    bp.contactRadiusScale = 1.1;
+    ip.bond = bp;
+  }
+  w.setInteraction(id, id, ip);
+  const Vec3 L = lat.box;
+  w.addWall(plane(Vec3::UnitZ(), 0.0, id, "floor"));
+  w.addWall(plane(-Vec3::UnitZ(), -L.z(), id, "lid"));
+  w.addWall(plane(Vec3::UnitX(), 0.0, id, "x0"));
+  w.addWall(plane(-Vec3::UnitX(), -L.x(), id, "x1"));
+  w.addWall(plane(Vec3::UnitY(), 0.0, id, "y0"));
+  w.addWall(plane(-Vec3::UnitY(), -L.y(), id, "y1"));
+  if (o.particle == "clump9") {
+    const ClumpTemplate t = clump9(R);
+    const MassProperties mp = computeMassProperties(t, m.density);
+    for (const auto& p : lat.points) w.addClump(t, mp, id, Pose(Eigen::Translation3d(p)));
+  } else if (o.particle == "sphere" || o.particle == "bonded") {
+    for (const auto& p : lat.points) w.addSphere(p, R, id);
+  } else {
+    throw std::runtime_error("bench settle: particle '" + o.particle + "' unknown (sphere, clump9, bonded)");
+  }
+  SettleBenchResult r;
+  r.particles = w.bodyCount();
+  r.spheres = w.sphereCount();
+  const double n = static_cast<double>(r.particles);
+  auto run = [&](int steps) {
+    for (int k = 0; k < steps; ++k) {
+      if (auto e = w.step(); !e) throw std::runtime_error("bench settle: " + e.error().message);
+    }
+  };
+  auto t0 = Clock::now();
+  run(o.settleSteps);
+  const double settleSec = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.settleRate = n * o.settleSteps / settleSec;
+  log << fmt::format("  ours settle: {} steps in {:.2f} s -> {:.3e} particle-steps/s ({} rebuilds)\n", o.settleSteps, settleSec, r.settleRate,
+                     w.phaseTimes().rebuilds);
+  run(o.warmupSteps);
+  const int steps = o.steps > 0 ? o.steps : defaultSteps(r.particles);
+  const int blocks = std::clamp(o.blocks, 1, 8);
+  std::vector<double> perStep;
+  const long rebuilds0 = static_cast<long>(w.phaseTimes().rebuilds);
+  for (int b = 0; b < blocks; ++b) {
+    t0 = Clock::now();
+    const double c0 = cpuSeconds();
+    run(steps);
+    const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double cpu = cpuSeconds() - c0;
+    r.blockSecondsPerStep[b] = sec / steps;
+    perStep.push_back(sec / steps);
+    log << fmt::format("  ours block {}: {} steps, {:.4e} s/step (CPU {:.4e} s/step, {:.1f} ns CPU/particle-step)\n", b + 1, steps, sec / steps,
+                       cpu / steps, 1e9 * cpu / steps / static_cast<double>(w.bodyCount()));
+  }
+  r.rebuildsSettled = static_cast<long>(w.phaseTimes().rebuilds) - rebuilds0;
+  std::sort(perStep.begin(), perStep.end());
+  r.settledRate = n / perStep[perStep.size() / 2];
+  r.contacts = w.activeContactCount();
+  r.memoryPerParticle = static_cast<double>(w.memoryBytes()) / n;
+  r.kineticEnergy = w.energy().kinetic();
+  r.bonds = w.bondCount();
+  r.brokenBonds = w.brokenBondCount();
+  return r;
+}
+
+double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log) {
+  std::string out;
+  if (runCommand("command -v liggghts", out) != 0) {
+    log << "  peer: liggghts not installed (apt-get install liggghts openmpi-bin); skipped\n";
+    return -1.0;
+  }
+  const Lattice lat = readLattice(o.lattice);
+  const std::string peer = std::filesystem::absolute(findPeerDir(o)).string();
+  if (!std::filesystem::exists(peer + "/ligg_model.in")) {
+    log << "  peer: no ligg_model.in in '" << peer << "'; skipped\n";
+    return -1.0;
+  }
+  const std::string work = o.workDir + "/peer";
+  std::filesystem::create_directories(work);
+  for (const char* f : {"ligg_model.in", "ligg_settle.in", "ligg_time.in", "gen_lattice.py"})
+    std::filesystem::copy_file(peer + "/" + f, work + "/" + f, std::filesystem::copy_options::overwrite_existing);
+  const std::size_t n = lat.points.size();
+  // The peer reads the .data twin of the lattice; gen_lattice.py writes both for a requested N.
+  const std::regex re("lattice_N([0-9]+)\\.xyz");
+  std::smatch mt;
+  const std::string base = std::filesystem::path(o.lattice).filename().string();
+  if (!std::regex_search(base, mt, re)) {
+    log << "  peer: lattice file name must be lattice_N<N>.xyz to regenerate the peer's .data; skipped\n";
+    return -1.0;
+  }
+  const std::string nReq = mt[1];
+  const std::string cd = "cd '" + work + "' && ";
+  if (runCommand(cd + "python3 gen_lattice.py " + nReq, out) != 0) {
+    log << "  peer: gen_lattice.py failed: " << out << "\n";
+    return -1.0;
+  }
+  const std::string rst = work + "/ligg_N" + nReq + ".restart";
+  const std::string mpi = o.peerRanks > 1 ? fmt::format("mpirun --allow-run-as-root --oversubscribe -np {} ", o.peerRanks) : "";
+  log << "  peer: LIGGGHTS settle (phase A, " << o.settleSteps << " steps) ...\n";
+  if (runCommand(cd + mpi + fmt::format("liggghts -in ligg_settle.in -var N {} -var NSETTLE {} -var RST {} -log none", nReq, o.settleSteps, rst), out) != 0) {
+    log << "  peer: settle failed:\n" << out << "\n";
+    return -1.0;
+  }
+  const int steps = o.steps > 0 ? o.steps : defaultSteps(n);
+  if (runCommand(cd + mpi + fmt::format("liggghts -in ligg_time.in -var RST {} -var NRUN {} -var NREP {} -log none", rst, steps, o.blocks), out) != 0) {
+    log << "  peer: timing failed:\n" << out << "\n";
+    return -1.0;
+  }
+  // "Loop time of 4.08 on 1 procs for 2000 steps with 9976 atoms"
+  const std::regex loop("Loop time of ([0-9.eE+-]+) on [0-9]+ procs for ([0-9]+) steps with ([0-9]+) atoms");
+  std::vector<double> perStep;
+  std::size_t atoms = n;
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), loop); it != std::sregex_iterator(); ++it) {
+    const double sec = std::stod((*it)[1]);
+    const int st = std::stoi((*it)[2]);
+    atoms = std::stoul((*it)[3]);
+    if (st == steps) perStep.push_back(sec / st);
+  }
+  if (perStep.empty()) {
+    log << "  peer: no timed blocks found in the LIGGGHTS output\n";
+    return -1.0;
+  }
+  for (std::size_t k = 0; k < perStep.size(); ++k) log << fmt::format("  peer block {}: {:.4e} s/step\n", k + 1, perStep[k]);
+  std::sort(perStep.begin(), perStep.end());
+  return static_cast<double>(atoms) / perStep[perStep.size() / 2];
+}
+
+int runSettleBench(const SettleBenchOptions& o) {
+  try {
+    std::cout << fmt::format("settle benchmark: lattice {}, {} thread(s), particle '{}'\n", o.lattice, o.threads, o.particle);
+    const SettleBenchResult r = measureSettle(o, std::cout);
+    std::cout << fmt::format("ours:  N = {} bodies ({} spheres), settled bed {:.3e} particle-steps/s ({:.1f} ns/particle-step), "
+                             "flowing (settling) {:.3e} particle-steps/s, {} contacts, {} bonds ({} broken), {:.0f} B/particle, {} rebuilds in timed blocks\n",
+                             r.particles, r.spheres, r.settledRate, 1e9 / r.settledRate, r.settleRate, r.contacts, r.bonds, r.brokenBonds, r.memoryPerParticle,
+                             r.rebuildsSettled);
+    if (o.runPeer) {
+      const double peer = measurePeerSettle(o, std::cout);
+      if (peer > 0.0) {
+        std::cout << fmt::format("peer:  LIGGGHTS {} rank(s) {:.3e} particle-steps/s\n", o.peerRanks, peer);
+        std::cout << fmt::format("ratio: ours / LIGGGHTS = {:.2f}\n", r.settledRate / peer);
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace dem::bench

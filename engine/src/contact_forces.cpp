@@ -1,0 +1,416 @@
+// The per-contact loop. Sphere-sphere geometry (physics.md 0) is computed inline here rather than
+// in a separate narrow-phase pass: the pair list already is the narrow-phase candidate list, and
+// fusing saves one write and read of every contact's geometry per step. Wall geometry comes from
+// walls.cpp (wallFeatures), the law from models/contact_law.hpp (switch over LawId, no virtual
+// calls).
+#include "contact_forces.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "models/contact_law.hpp"
+#include "world_impl.hpp"
+
+namespace dem {
+namespace {
+
+using models::ContactHistory;
+using models::ContactInput;
+using models::ContactOutput;
+
+struct PairResult {
+  Vec3 force;    // on i
+  Vec3 torqueI;  // about centre of i
+  Vec3 torqueJ;  // about centre of j
+};
+
+/// Sphere-sphere contact k. Returns false when not touching (history cleared).
+[[gnu::always_inline]] inline bool spherePair(const WorldImpl& w, std::size_t i, std::size_t j, ContactHistory& h, double dt, PairResult& r,
+                       ContactEvent* ev, double forceScale = 1.0, double dampMassScale = 1.0) {
+  const SphereStore& s = w.spheres;
+  const Vec3 d = s.position[i] - s.position[j];
+  const double ri = s.radius[i], rj = s.radius[j];
+  const double rsum = ri + rj;
+  const double r2 = d.squaredNorm();
+  const models::PairParams& p = w.table.at(s.material[i], s.material[j]);
+  const bool jkr = models::isJkrLaw(p.law);
+  if (r2 >= rsum * rsum) {
+    const double reach = rsum + w.reach;
+    if (!jkr || r2 >= reach * reach) {
+      if (h.active || h.touched) h.clear();
+      return false;
+    }
+  }
+  const double dist = std::sqrt(r2);
+  ContactInput in;
+  in.n = dist > 0.0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
+  in.delta = rsum - dist;
+  in.rStar = ri * rj / rsum;
+  if (jkr && !models::jkrInteraction(p, in.rStar, in.delta, h)) {
+    if (h.active) h.clear();
+    return false;
+  }
+  const double ai = ri - 0.5 * in.delta, aj = rj - 0.5 * in.delta;
+  const Vec3 rci = -ai * in.n, rcj = aj * in.n;
+  in.omegaI = s.omega[i];
+  in.omegaJ = s.omega[j];
+  in.vRel = (s.velocity[i] + in.omegaI.cross(rci)) - (s.velocity[j] + in.omegaJ.cross(rcj));
+  const double invM = s.invMass[i] + s.invMass[j];
+  if (!(invM > 0.0)) return false;  // two frozen bodies
+  in.mStar = 1.0 / invM;
+  in.dt = dt;
+  in.forceScale = forceScale;
+  in.dampMassScale = dampMassScale;
+  if (p.law == models::LawId::HertzCdt || p.law == models::LawId::HertzJkrCdt) {
+    in.leverI = s.simple[i] ? ai : (s.comOffset[i] + rci).norm();
+    in.leverJ = s.simple[j] ? aj : (s.comOffset[j] + rcj).norm();
+    in.omegaMagI = s.omegaMag[i];
+    in.omegaMagJ = s.omegaMag[j];
+    in.omegaInvI = s.omegaInv[i];
+    in.omegaInvJ = s.omegaInv[j];
+    in.inertiaI = s.inertia[i];
+    in.inertiaJ = s.inertia[j];
+  } else if (p.law == models::LawId::HertzEpsd || p.law == models::LawId::HertzJkrEpsd) {
+    const double li2 = (s.comOffset[i] + rci).squaredNorm(), lj2 = (s.comOffset[j] + rcj).squaredNorm();
+    const double invA = s.invMass[i] > 0.0 ? 1.0 / (s.inertia[i] + li2 / s.invMass[i]) : 0.0;
+    const double invB = s.invMass[j] > 0.0 ? 1.0 / (s.inertia[j] + lj2 / s.invMass[j]) : 0.0;
+    in.rollInertia = 1.0 / (invA + invB);
+  }
+  ContactOutput out;
+  models::evaluateContact(p, in, h, out);
+  h.active = 1;
+  r.force = out.fn * in.n + out.ft;
+  r.torqueI = rci.cross(r.force) + out.torqueI;
+  r.torqueJ = rcj.cross(-r.force) + out.torqueJ;
+  if (ev) {
+    ev->sphereA = static_cast<SphereIndex>(i);
+    ev->sphereB = static_cast<SphereIndex>(j);
+    ev->bodyA = s.body[i];
+    ev->bodyB = s.body[j];
+    ev->point = s.position[i] + rci;
+    ev->normal = in.n;
+    ev->overlap = in.delta;
+    ev->normalForce = out.fn;
+    ev->tangentialForce = out.ft;
+  }
+  return true;
+}
+
+struct WallResult {
+  Vec3 force = Vec3::Zero();       // on the sphere
+  Vec3 torque = Vec3::Zero();      // about the sphere centre
+  Vec3 wallTorque = Vec3::Zero();  // on the wall about its origin
+  int contacts = 0;
+};
+
+/// All features of sphere s against wall wi; updates the slots of `hist`.
+inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallHistory& hist, double dt, WallResult& r,
+                       std::vector<ContactEvent>* events, const double* scale = nullptr, const double* dampScale = nullptr) {
+  const SphereStore& s = w.spheres;
+  const WallData& wall = w.walls[wi];
+  const double R = s.radius[si];
+  const double mergeCos = w.mergeCos;
+  WallFeature f[cMaxWallFeatures];
+  const models::PairParams& p = w.table.at(s.material[si], wall.def.material);
+  const bool jkr = models::isJkrLaw(p.law);
+  const int nf = wallFeatures(wall, s.position[si], R, jkr ? w.reach : 0.0, mergeCos, f);
+  bool used[cMaxWallFeatures] = {false, false, false};
+  for (int k = 0; k < nf; ++k) {
+    if (!jkr && f[k].distance >= R) continue;
+    // Match the feature to a history slot: same face id, or (mesh) the closest previous normal.
+    int slot = -1;
+    double bestDot = std::cos(30.0 * M_PI / 180.0);
+    for (int m = 0; m < cMaxWallFeatures; ++m) {
+      if (used[m] || hist.slot[m].feature != f[k].feature) continue;
+      if (f[k].feature >= 0) { slot = m; break; }
+      const double dd = hist.slot[m].normal.dot(f[k].normal);
+      if (dd > bestDot) { bestDot = dd; slot = m; }
+    }
+    if (slot < 0) {
+      for (int m = 0; m < cMaxWallFeatures; ++m) {
+        if (!used[m] && hist.slot[m].feature == -1) { slot = m; break; }
+      }
+    }
+    if (slot < 0) {
+      for (int m = 0; m < cMaxWallFeatures; ++m) if (!used[m]) { slot = m; break; }
+      hist.slot[slot] = WallSlot{};
+    }
+    WallSlot& sl = hist.slot[slot];
+    if (jkr && !models::jkrInteraction(p, R, R - f[k].distance, sl.history)) continue;  // slot is cleared below
+    used[slot] = true;
+    sl.feature = f[k].feature;
+    sl.normal = f[k].normal;
+    ContactInput in;
+    in.n = f[k].normal;
+    in.delta = R - f[k].distance;
+    const double ai = R - 0.5 * in.delta;
+    const Vec3 rci = -ai * in.n;
+    const Vec3 xc = s.position[si] + rci;
+    in.omegaI = s.omega[si];
+    in.omegaMagI = s.omegaMag[si];
+    in.omegaInvI = s.omegaInv[si];
+    in.omegaJ = wall.state.angularVelocity;
+    in.vRel = (s.velocity[si] + in.omegaI.cross(rci)) - wallPointVelocity(wall.state, xc);
+    in.rStar = R;
+    in.mStar = 1.0 / s.invMass[si];
+    in.dt = dt;
+    const double lever2 = (s.comOffset[si] + rci).squaredNorm();
+    in.leverI = std::sqrt(lever2);
+    in.leverJ = 0.0;
+    in.inertiaI = s.inertia[si];
+    in.rollInertia = s.inertia[si] + lever2 * in.mStar;
+    if (scale) {
+      in.forceScale = scale[k];
+      in.dampMassScale = dampScale[k];
+    }
+    ContactOutput out;
+    models::evaluateContact(p, in, sl.history, out);
+    sl.history.active = 1;
+    const Vec3 F = out.fn * in.n + out.ft;
+    r.force += F;
+    r.torque += rci.cross(F) + out.torqueI;
+    r.wallTorque += (xc - wall.state.pose.translation()).cross(-F) + out.torqueJ;
+    ++r.contacts;
+    if (events) {
+      ContactEvent ev;
+      ev.sphereA = static_cast<SphereIndex>(si);
+      ev.bodyA = s.body[si];
+      ev.wall = static_cast<WallIndex>(wi);
+      ev.point = xc;
+      ev.normal = in.n;
+      ev.overlap = in.delta;
+      ev.normalForce = out.fn;
+      ev.tangentialForce = out.ft;
+      events->push_back(ev);
+    }
+  }
+  for (int m = 0; m < cMaxWallFeatures; ++m) {
+    if (!used[m] && hist.slot[m].feature != -1) hist.slot[m] = WallSlot{};
+  }
+}
+
+/// Multiple-contact-point correction (physics.md 4): counts the active element contacts N_IJ of
+/// every body pair (and body-wall pair) before the force pass and sets each sub-contact's weight:
+/// Average w = 1/N, OverlapWeighted w = delta_k / sum delta, DampingMass: m*/N in the damping.
+/// Pairs of two lone spheres always have N = 1 and are skipped. Serial, in list order.
+void computeMultiContactWeights(WorldImpl& w) {
+  const SphereStore& s = w.spheres;
+  const MultiContact mode = w.settings.multiContact;
+  struct Agg { int n = 0; double sumDelta = 0.0; };
+  const std::size_t np = w.pairs.size(), nwp = w.wallPairs.size();
+  w.pairScale.assign(np, 1.0);
+  w.pairDampScale.assign(np, 1.0);
+  w.wallScale.assign(nwp * cMaxWallFeatures, 1.0);
+  w.wallDampScale.assign(nwp * cMaxWallFeatures, 1.0);
+  std::unordered_map<std::uint64_t, Agg> agg;
+  auto key = [](std::uint64_t a, std::uint64_t b) { return (a << 32) | b; };
+  std::vector<double> delta(np, 0.0);
+  for (std::size_t k = 0; k < np; ++k) {
+    const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
+    if (s.simple[i] && s.simple[j]) continue;
+    const double d = s.radius[i] + s.radius[j] - (s.position[i] - s.position[j]).norm();
+    if (d <= 0.0) continue;
+    delta[k] = d;
+    auto bi = static_cast<std::uint64_t>(s.body[i]), bj = static_cast<std::uint64_t>(s.body[j]);
+    if (bi > bj) std::swap(bi, bj);
+    Agg& a = agg[key(bi, bj)];
+    ++a.n;
+    a.sumDelta += d;
+  }
+  auto assign = [&](double d, const Agg& a, double& scale, double& damp) {
+    switch (mode) {
+      case MultiContact::Average: scale = 1.0 / a.n; break;
+      case MultiContact::OverlapWeighted: scale = d / a.sumDelta; break;
+      case MultiContact::DampingMass: damp = 1.0 / a.n; break;
+      default: break;
+    }
+  };
+  for (std::size_t k = 0; k < np; ++k) {
+    if (delta[k] <= 0.0) continue;
+    auto bi = static_cast<std::uint64_t>(s.body[static_cast<std::size_t>(w.pairs.first[k])]);
+    auto bj = static_cast<std::uint64_t>(s.body[static_cast<std::size_t>(w.pairs.second[k])]);
+    if (bi > bj) std::swap(bi, bj);
+    assign(delta[k], agg[key(bi, bj)], w.pairScale[k], w.pairDampScale[k]);
+  }
+  // Body-wall pairs: the wall is "body J".
+  agg.clear();
+  std::vector<double> wd(nwp * cMaxWallFeatures, 0.0);
+  for (std::size_t e = 0; e < nwp; ++e) {
+    const auto si = static_cast<std::size_t>(w.wallPairs.sphere[e]);
+    if (s.simple[si]) continue;
+    const auto wi = static_cast<std::size_t>(w.wallPairs.wall[e]);
+    WallFeature f[cMaxWallFeatures];
+    const int nf = wallFeatures(w.walls[wi], s.position[si], s.radius[si], 0.0, w.mergeCos, f);
+    for (int m = 0; m < nf; ++m) {
+      const double d = s.radius[si] - f[m].distance;
+      if (d <= 0.0) continue;
+      wd[e * cMaxWallFeatures + static_cast<std::size_t>(m)] = d;
+      Agg& a = agg[key(static_cast<std::uint64_t>(s.body[si]), wi)];
+      ++a.n;
+      a.sumDelta += d;
+    }
+  }
+  for (std::size_t e = 0; e < nwp; ++e) {
+    const auto si = static_cast<std::size_t>(w.wallPairs.sphere[e]);
+    for (std::size_t m = 0; m < static_cast<std::size_t>(cMaxWallFeatures); ++m) {
+      const double d = wd[e * cMaxWallFeatures + m];
+      if (d <= 0.0) continue;
+      assign(d, agg[key(static_cast<std::uint64_t>(s.body[si]), static_cast<std::uint64_t>(w.wallPairs.wall[e]))],
+             w.wallScale[e * cMaxWallFeatures + m], w.wallDampScale[e * cMaxWallFeatures + m]);
+    }
+  }
+}
+
+}  // namespace
+
+void computeContactForces(WorldImpl& w) {
+  SphereStore& s = w.spheres;
+  const std::size_t ns = s.size();
+  const std::size_t np = w.pairs.size();
+  const std::size_t nwp = w.wallPairs.size();
+  const double dt = w.settings.timeStep;
+  const int nt = std::max(1, w.settings.threads);
+  const bool record = w.settings.recordContacts;
+  const bool gather = nt > 1 || record;
+  if (record) w.events.clear();
+  std::size_t active = 0;
+  const bool weighted = w.settings.multiContact != MultiContact::None;
+  if (weighted) computeMultiContactWeights(w);
+  auto ps = [&](std::size_t k) { return weighted ? w.pairScale[k] : 1.0; };
+  auto pd = [&](std::size_t k) { return weighted ? w.pairDampScale[k] : 1.0; };
+  auto ws = [&](std::size_t e) { return weighted ? &w.wallScale[e * cMaxWallFeatures] : nullptr; };
+  auto wdp = [&](std::size_t e) { return weighted ? &w.wallDampScale[e * cMaxWallFeatures] : nullptr; };
+
+  if (!gather) {
+    for (std::size_t k = 0; k < ns; ++k) {
+      s.force[k].setZero();
+      s.torque[k].setZero();
+    }
+    PairResult r;
+    for (std::size_t k = 0; k < np; ++k) {
+      const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
+      if (!spherePair(w, i, j, w.history[k], dt, r, nullptr, ps(k), pd(k))) continue;
+      ++active;
+      s.force[i] += r.force;
+      s.torque[i] += r.torqueI;
+      s.force[j] -= r.force;
+      s.torque[j] += r.torqueJ;
+    }
+    for (std::size_t e = 0; e < nwp; ++e) {
+      WallResult r2;
+      sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
+                 w.wallHistory[e], dt, r2, nullptr, ws(e), wdp(e));
+      const auto si = static_cast<std::size_t>(w.wallPairs.sphere[e]);
+      w.wallForces.force[e] = r2.force;
+      w.wallForces.torque[e] = r2.torque;
+      w.wallForces.wallTorque[e] = r2.wallTorque;
+      if (r2.contacts == 0) continue;
+      active += static_cast<std::size_t>(r2.contacts);
+      s.force[si] += r2.force;
+      s.torque[si] += r2.torque;
+    }
+  } else {
+    PairForces& pf = w.pairForces;
+    pf.force.resize(np);
+    pf.torqueI.resize(np);
+    pf.torqueJ.resize(np);
+    std::vector<ContactEvent> pairEvents;
+    if (record) pairEvents.resize(np);
+#pragma omp parallel for schedule(static) num_threads(nt) reduction(+ : active)
+    for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(np); ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      PairResult r;
+      if (spherePair(w, static_cast<std::size_t>(w.pairs.first[k]), static_cast<std::size_t>(w.pairs.second[k]), w.history[k], dt, r,
+                     record ? &pairEvents[k] : nullptr, ps(k), pd(k))) {
+        pf.force[k] = r.force;
+        pf.torqueI[k] = r.torqueI;
+        pf.torqueJ[k] = r.torqueJ;
+        ++active;
+      }
+    }
+    std::vector<std::vector<ContactEvent>> wallEvents;
+    if (record) wallEvents.resize(nwp);
+    std::vector<int> wallCount(nwp, 0);
+#pragma omp parallel for schedule(static) num_threads(nt)
+    for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
+      const auto e = static_cast<std::size_t>(ee);
+      WallResult r2;
+      sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
+                 w.wallHistory[e], dt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
+      w.wallForces.force[e] = r2.force;
+      w.wallForces.torque[e] = r2.torque;
+      w.wallForces.wallTorque[e] = r2.wallTorque;
+      wallCount[e] = r2.contacts;
+    }
+    for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
+    const PairList& pl = w.pairs;
+#pragma omp parallel for schedule(static) num_threads(nt)
+    for (std::int64_t ss = 0; ss < static_cast<std::int64_t>(ns); ++ss) {
+      const auto si = static_cast<std::size_t>(ss);
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      // Same order as the serial scatter: pairs with si as j come from earlier rows.
+      for (auto c = pl.colStart[si]; c < pl.colStart[si + 1]; ++c) {
+        const auto k = static_cast<std::size_t>(pl.colPair[static_cast<std::size_t>(c)]);
+        if (!w.history[k].active) continue;
+        f -= pf.force[k];
+        t += pf.torqueJ[k];
+      }
+      for (auto k = static_cast<std::size_t>(pl.rowStart[si]); k < static_cast<std::size_t>(pl.rowStart[si + 1]); ++k) {
+        if (!w.history[k].active) continue;
+        f += pf.force[k];
+        t += pf.torqueI[k];
+      }
+      for (auto e = static_cast<std::size_t>(w.wallPairs.rowStart[si]); e < static_cast<std::size_t>(w.wallPairs.rowStart[si + 1]); ++e) {
+        if (wallCount[e] == 0) continue;
+        f += w.wallForces.force[e];
+        t += w.wallForces.torque[e];
+      }
+      s.force[si] = f;
+      s.torque[si] = t;
+    }
+    if (record) {
+      for (std::size_t k = 0; k < np; ++k)
+        if (w.history[k].active) w.events.push_back(pairEvents[k]);
+      for (auto& v : wallEvents) w.events.insert(w.events.end(), v.begin(), v.end());
+    }
+  }
+  w.activeContacts = active;
+
+  // Wall loads (serial, entry order).
+  for (auto& wall : w.walls) wall.load = WallLoad{};
+  for (std::size_t e = 0; e < nwp; ++e) {
+    WallData& wall = w.walls[static_cast<std::size_t>(w.wallPairs.wall[e])];
+    wall.load.force -= w.wallForces.force[e];
+    wall.load.torque += w.wallForces.wallTorque[e];
+  }
+
+}
+
+void accumulateBodyForces(WorldImpl& w) {
+  SphereStore& s = w.spheres;
+  BodyStore& b = w.bodies;
+  const int nt = std::max(1, w.settings.threads);
+  const std::size_t nb = b.size();
+#pragma omp parallel for schedule(static) num_threads(nt) if (nb > 4096)
+  for (std::int64_t bb = 0; bb < static_cast<std::int64_t>(nb); ++bb) {
+    const auto bi = static_cast<std::size_t>(bb);
+    const auto first = static_cast<std::size_t>(b.firstSphere[bi]);
+    if (b.simple[bi]) {
+      b.force[bi] = s.force[first];
+      b.torque[bi] = s.torque[first];
+      continue;
+    }
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (std::size_t k = first; k < first + static_cast<std::size_t>(b.sphereCount[bi]); ++k) {
+      f += s.force[k];
+      t += s.comOffset[k].cross(s.force[k]) + s.torque[k];
+    }
+    b.force[bi] = f;
+    b.torque[bi] = t;
+  }
+}
+
+}  // namespace dem

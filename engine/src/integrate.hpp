@@ -1,0 +1,21 @@
+#pragma once
+/// Velocity Verlet for translation and angular momentum; Richardson quaternion update for
+/// clumps (physics.md 5.2 option 1, LAMMPS/LIGGGHTS richardson), gyroscopic term included.
+#include "particle_store.hpp"
+
+namespace dem {
+
+/// First half kick + drift: V += dt/2 (F/m + g); X += dt V; L += dt/2 T; q(t+dt); omega(t+dt/2 L);
+/// the element spheres of moving bodies follow.
+void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads);
+/// Second half kick: V += dt/2 (F/m + g); L += dt/2 T; omega from L. Returns false if any
+/// moving body has a non-finite state or a speed above maxSpeed (m/s).
+bool integrateSecondHalf(BodyStore& b, const Vec3& gravity, double dt, int threads, double maxSpeed);
+/// Element spheres follow their bodies: position, velocity, omega, comOffset.
+void updateSpheresFromBodies(const BodyStore& b, SphereStore& s, int threads);
+/// omega = R diag(1/I) R^T L.
+Vec3 angularVelocityFromMomentum(const Quat& q, const Vec3& inertia, const Vec3& L);
+/// Richardson-extrapolated quaternion update over dt at fixed L (physics.md 5.2 step 3).
+Quat richardsonUpdate(const Quat& q, const Vec3& inertia, const Vec3& L, double dt);
+
+}  // namespace dem

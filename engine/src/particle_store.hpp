@@ -1,0 +1,49 @@
+#pragma once
+/// Struct-of-arrays particle storage (style.md 3): element spheres and rigid bodies.
+/// Spheres of one body are contiguous. Lone spheres are bodies with one centred element.
+#include <cstdint>
+#include <vector>
+
+#include "dem/types.hpp"
+
+namespace dem {
+
+/// Element spheres (hot per-contact data).
+struct SphereStore {
+  std::vector<Vec3> position;     ///< world centre (unit: m)
+  std::vector<Vec3> velocity;     ///< velocity of the sphere centre (unit: m/s)
+  std::vector<Vec3> omega;        ///< angular velocity of the owning body (unit: rad/s)
+  std::vector<double> omegaMag;   ///< |omega| (unit: rad/s)
+  std::vector<double> omegaInv;   ///< 1/|omega|, 0 when |omega| is below 1e-12 rad/s (unit: s/rad)
+  std::vector<std::uint8_t> simple; ///< 1 = lone centred sphere (comOffset is zero)
+  std::vector<Vec3> comOffset;    ///< centre - body centre of mass, world frame (unit: m)
+  std::vector<double> radius;     ///< (unit: m)
+  std::vector<double> invMass;    ///< 1 / body mass, 0 for fixed bodies (unit: 1/kg)
+  std::vector<double> inertia;    ///< smallest principal moment of the body, 0 if fixed (unit: kg m^2)
+  std::vector<BodyIndex> body;
+  std::vector<MaterialId> material;
+  std::vector<Vec3> localOffset;  ///< centre in the body's principal frame (unit: m)
+  std::vector<Vec3> force;        ///< contact force, this step (unit: N)
+  std::vector<Vec3> torque;       ///< contact torque about the sphere centre, this step (unit: N m)
+  std::size_t size() const { return radius.size(); }
+};
+
+/// Rigid bodies.
+struct BodyStore {
+  std::vector<Vec3> position;         ///< centre of mass (unit: m)
+  std::vector<Vec3> velocity;         ///< (unit: m/s)
+  std::vector<Quat> orientation;      ///< principal frame -> world
+  std::vector<Vec3> angularMomentum;  ///< about the centre of mass, world frame (unit: kg m^2/s)
+  std::vector<Vec3> angularVelocity;  ///< world frame (unit: rad/s)
+  std::vector<Vec3> force;            ///< contact force, this step (unit: N)
+  std::vector<Vec3> torque;           ///< contact torque about the centre of mass (unit: N m)
+  std::vector<double> mass;           ///< (unit: kg)
+  std::vector<Vec3> inertia;          ///< principal moments (unit: kg m^2)
+  std::vector<std::uint8_t> fixed;    ///< 1 = frozen
+  std::vector<std::uint8_t> simple;   ///< 1 = one centred sphere, isotropic inertia
+  std::vector<std::int32_t> firstSphere;
+  std::vector<std::int32_t> sphereCount;
+  std::size_t size() const { return mass.size(); }
+};
+
+}  // namespace dem

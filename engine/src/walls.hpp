@@ -1,0 +1,65 @@
+#pragma once
+/// Wall store: Bullet shapes as geometry, their kinematics and load cells.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dem/wall.hpp"
+#include "dem/world_view.hpp"
+
+class btBvhTriangleMeshShape;
+
+namespace dem {
+
+enum class WallKind { Plane, Box, Cylinder, Mesh };
+
+/// One wall with its shape parameters extracted from Bullet once.
+struct WallData {
+  WallDef def;
+  WallKind kind = WallKind::Plane;
+  WallState state;                 ///< now
+  Pose poseInverse = Pose::Identity();  ///< state.pose.inverse(), refreshed with the state
+  void refresh() { poseInverse = state.pose.inverse(); }
+  Pose poseAtBuild = Pose::Identity();  ///< pose at the last neighbour rebuild
+  std::optional<ServoSettings> servo;
+  WallLoad load;                   ///< particles on the wall, last step
+  // Shape parameters in the shape frame.
+  Vec3 planeNormal = Vec3::UnitZ();
+  double planeConstant = 0.0;
+  Vec3 halfExtents = Vec3::Zero();  ///< box half extents; cylinder (r, r, half height)
+  const btBvhTriangleMeshShape* mesh = nullptr;
+};
+
+/// One contact feature of a sphere against a wall.
+struct WallFeature {
+  Vec3 normal;            ///< unit, from the wall towards the sphere centre (world)
+  double distance = 0.0;  ///< centre-to-surface distance along normal (unit: m); overlap = R - distance
+  std::int32_t feature = 0;  ///< face id; -2 = mesh patch (matched by normal)
+};
+
+/// Extracts the shape kind and parameters; throws std::invalid_argument for unsupported shapes.
+WallData makeWallData(WallDef def);
+
+/// Signed gap estimate (distance from the sphere centre to the nearest wall surface minus the
+/// radius) used by the broad phase; for meshes: -1 if any triangle's AABB is within reach.
+double wallGap(const WallData& w, const Vec3& centre, double radius, double reach);
+
+/// Contact features of a sphere (centre, radius) with the wall at its current pose: all features
+/// with distance < radius + reach, at most cMaxWallFeatures, closest first. Mesh triangles whose
+/// normals lie within mergeCos of a closer contact's normal are merged into it (one contact per
+/// flat patch, edges and vertices included). Returns the number written.
+int wallFeatures(const WallData& w, const Vec3& centre, double radius, double reach, double mergeCos,
+                 WallFeature* out);
+
+/// Velocity of the wall material point at x (world) (unit: m/s).
+inline Vec3 wallPointVelocity(const WallState& s, const Vec3& x) {
+  return s.velocity + s.angularVelocity.cross(x - s.pose.translation());
+}
+
+/// Triangulates a wall for output (planes as a square of side `planeSize` around the pose origin).
+void triangulateWall(const WallData& w, double planeSize, std::vector<Vec3>& vertices,
+                     std::vector<std::array<int, 3>>& triangles);
+
+}  // namespace dem

@@ -1,0 +1,667 @@
+// World::step is the readable script of the step (style.md 2):
+//   integrate (first half) -> walls -> spheres follow bodies -> broad phase (only when something
+//   moved more than half the skin) -> contact forces -> integrate (second half) -> checks.
+// Each phase is a free function over the stores, in its own file pair, and is timed.
+#include "dem/world.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "bonds.hpp"
+#include "broad_phase.hpp"
+#include "contact_forces.hpp"
+#include "dem/timestep.hpp"
+#include "integrate.hpp"
+#include "models/contact_law.hpp"
+#include "models/normal_hertz.hpp"
+#include "world_impl.hpp"
+
+namespace dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+void checkMaterial(const Material& m) {
+  if (!(m.density > 0.0)) throw std::invalid_argument(fmt::format("material '{}': density {} must be > 0 kg/m^3", m.name, m.density));
+  if (!(m.shearModulus > 0.0)) throw std::invalid_argument(fmt::format("material '{}': shear modulus {} must be > 0 Pa", m.name, m.shearModulus));
+  if (!(m.poisson >= 0.0 && m.poisson < 0.5)) throw std::invalid_argument(fmt::format("material '{}': Poisson ratio {} must be in [0, 0.5)", m.name, m.poisson));
+}
+
+void checkInteraction(const InteractionParams& p) {
+  if (!(p.restitution > 0.0 && p.restitution <= 1.0)) throw std::invalid_argument(fmt::format("interaction: restitution {} must be in (0, 1]", p.restitution));
+  if (!(p.staticFriction >= 0.0)) throw std::invalid_argument(fmt::format("interaction: static friction {} must be >= 0", p.staticFriction));
+  if (!(p.rollingFriction >= 0.0)) throw std::invalid_argument(fmt::format("interaction: rolling friction {} must be >= 0", p.rollingFriction));
+  if (!(p.rollingDamping >= 0.0)) throw std::invalid_argument(fmt::format("interaction: rolling damping {} must be >= 0", p.rollingDamping));
+  if (!(p.surfaceEnergy >= 0.0)) throw std::invalid_argument(fmt::format("interaction: surface energy {} must be >= 0 J/m^2", p.surfaceEnergy));
+  if (p.bond) {
+    if (auto ok = models::checkBondParams(*p.bond); !ok) throw std::invalid_argument("interaction: " + ok.error());
+    if (!(p.bond->contactRadiusScale >= 1.0)) throw std::invalid_argument(fmt::format("interaction: bond contact radius scale {} must be >= 1", p.bond->contactRadiusScale));
+  }
+}
+
+double rotationAngle(const Mat3& a, const Mat3& b) {
+  const Eigen::AngleAxisd aa(a * b.transpose());
+  return std::abs(aa.angle());
+}
+
+}  // namespace
+
+void WorldImpl::rebuildTable() {
+  const std::size_t n = materials.size();
+  table.count = n;
+  table.params.assign(n * n, models::PairParams{});
+  for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t b = 0; b < n; ++b) {
+      const InteractionParams ip = interactions[a][b].value_or(InteractionParams{});
+      models::PairParams& p = table.params[a * n + b];
+      p.eStar = effectiveYoungs(materials[a], materials[b]);
+      p.gStar = effectiveShear(materials[a], materials[b]);
+      p.dampFactor = models::restitutionDampingFactor(ip.restitution);
+      p.tangentialDampRatio = std::sqrt(4.0 * p.gStar / p.eStar);
+      p.mu = ip.staticFriction;
+      p.muR = ip.rollingFriction;
+      p.etaR = ip.rollingDamping;
+      p.gamma = ip.surfaceEnergy;
+      p.clip = settings.tensileClipping;
+      p.rescale = settings.rescaleTangential;
+      p.torqueCap = settings.rollingTorqueCap;
+      p.coulomb = static_cast<models::Coulomb>(settings.coulomb);
+      const RollingModel rm = ip.rollingFriction > 0.0 ? ip.rolling : RollingModel::None;
+      const bool jkr = ip.surfaceEnergy > 0.0;
+      p.jkrV2 = settings.jkrVersion == JkrVersion::V2;
+      switch (rm) {
+        case RollingModel::None: p.law = jkr ? models::LawId::HertzJkrNoRolling : models::LawId::HertzNoRolling; break;
+        case RollingModel::ConstantTorque: p.law = jkr ? models::LawId::HertzJkrCdt : models::LawId::HertzCdt; break;
+        case RollingModel::Epsd: p.law = jkr ? models::LawId::HertzJkrEpsd : models::LawId::HertzEpsd; break;
+      }
+    }
+  }
+  mergeCos = std::cos(settings.mergeAngle * M_PI / 180.0);
+  bondTable.assign(n * n, std::nullopt);
+  if (bondFormed.size() != n * n) bondFormed.assign(n * n, 0);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a; b < n; ++b)
+      if (interactions[a][b] && interactions[a][b]->bond) bondTable[a * n + b] = interactions[a][b]->bond;
+  tableDirty = false;
+}
+
+void WorldImpl::shrink() {
+  auto all = [](auto&... v) { (v.shrink_to_fit(), ...); };
+  SphereStore& s = spheres;
+  all(s.position, s.velocity, s.omega, s.omegaMag, s.omegaInv, s.simple, s.comOffset, s.radius, s.invMass, s.inertia, s.body, s.material, s.localOffset,
+      s.force, s.torque, positionAtBuild);
+  BodyStore& b = bodies;
+  all(b.position, b.velocity, b.orientation, b.angularMomentum, b.angularVelocity, b.force, b.torque, b.mass, b.inertia, b.fixed, b.simple,
+      b.firstSphere, b.sphereCount);
+}
+
+double WorldImpl::autoSkin() const {
+  return 0.1 * minRadius;
+}
+
+World::World(const WorldSettings& s) : mImpl(std::make_unique<WorldImpl>()) {
+  if (!(s.timeStep > 0.0)) throw std::invalid_argument(fmt::format("WorldSettings.timeStep {} must be > 0 s", s.timeStep));
+  if (s.threads < 1) throw std::invalid_argument(fmt::format("WorldSettings.threads {} must be >= 1", s.threads));
+  if (s.skin < 0.0) throw std::invalid_argument(fmt::format("WorldSettings.skin {} must be >= 0 m", s.skin));
+  if (s.multiContact == MultiContact::Merge)
+    throw std::invalid_argument("WorldSettings.multiContact = Merge is not implemented yet; use None, Average, OverlapWeighted or DampingMass");
+  mImpl->settings = s;
+}
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+const WorldSettings& World::settings() const { return mImpl->settings; }
+
+MaterialId World::addMaterial(const Material& m) {
+  checkMaterial(m);
+  auto& w = *mImpl;
+  w.materials.push_back(m);
+  for (auto& row : w.interactions) row.emplace_back();
+  w.interactions.emplace_back(w.materials.size());
+  w.tableDirty = true;
+  w.dtChecked = false;
+  return static_cast<MaterialId>(w.materials.size() - 1);
+}
+
+void World::setInteraction(MaterialId a, MaterialId b, const InteractionParams& p) {
+  auto& w = *mImpl;
+  const auto n = static_cast<MaterialId>(w.materials.size());
+  if (a < 0 || b < 0 || a >= n || b >= n) throw std::invalid_argument(fmt::format("setInteraction: material ids ({}, {}) out of range [0, {})", a, b, n));
+  checkInteraction(p);
+  w.interactions[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] = p;
+  w.interactions[static_cast<std::size_t>(b)][static_cast<std::size_t>(a)] = p;
+  w.tableDirty = true;
+  w.needRebuild = true;  // the detection reach (JKR) may change
+}
+
+const Material& World::material(MaterialId m) const { return mImpl->materials.at(static_cast<std::size_t>(m)); }
+std::size_t World::materialCount() const { return mImpl->materials.size(); }
+
+namespace {
+
+BodyIndex pushBody(WorldImpl& w, const Vec3& x, const Quat& q, const Vec3& v, const Vec3& omega, double mass, const Vec3& inertia,
+                   bool fixed, bool simple, std::size_t nSpheres) {
+  BodyStore& b = w.bodies;
+  const auto idx = static_cast<BodyIndex>(b.size());
+  b.position.push_back(x);
+  b.velocity.push_back(fixed ? Vec3(Vec3::Zero()) : v);
+  b.orientation.push_back(q.normalized());
+  const Mat3 R = q.normalized().toRotationMatrix();
+  const Vec3 wb = R.transpose() * omega;
+  const Vec3 L = fixed ? Vec3(Vec3::Zero()) : Vec3(R * inertia.cwiseProduct(wb));
+  b.angularMomentum.push_back(L);
+  b.angularVelocity.push_back(fixed ? Vec3(Vec3::Zero()) : omega);
+  b.force.push_back(Vec3::Zero());
+  b.torque.push_back(Vec3::Zero());
+  b.mass.push_back(mass);
+  b.inertia.push_back(inertia);
+  b.fixed.push_back(fixed ? 1 : 0);
+  b.simple.push_back(simple ? 1 : 0);
+  b.firstSphere.push_back(static_cast<std::int32_t>(w.spheres.size()));
+  b.sphereCount.push_back(static_cast<std::int32_t>(nSpheres));
+  return idx;
+}
+
+void pushSphere(WorldImpl& w, BodyIndex body, const Vec3& local, double radius, MaterialId m) {
+  SphereStore& s = w.spheres;
+  const BodyStore& b = w.bodies;
+  const auto bi = static_cast<std::size_t>(body);
+  const Vec3 off = b.orientation[bi] * local;
+  s.position.push_back(b.position[bi] + off);
+  s.velocity.push_back(b.velocity[bi] + b.angularVelocity[bi].cross(off));
+  s.omega.push_back(b.angularVelocity[bi]);
+  s.omegaMag.push_back(b.angularVelocity[bi].norm());
+  s.omegaInv.push_back(s.omegaMag.back() >= 1e-12 ? 1.0 / s.omegaMag.back() : 0.0);
+  s.simple.push_back(b.simple[bi]);
+  s.comOffset.push_back(off);
+  s.radius.push_back(radius);
+  s.invMass.push_back(b.fixed[bi] ? 0.0 : 1.0 / b.mass[bi]);
+  s.inertia.push_back(b.fixed[bi] ? 0.0 : b.inertia[bi].minCoeff());
+  s.body.push_back(body);
+  s.material.push_back(m);
+  s.localOffset.push_back(local);
+  s.force.push_back(Vec3::Zero());
+  s.torque.push_back(Vec3::Zero());
+  w.positionAtBuild.push_back(s.position.back());
+  w.minRadius = (w.minRadius == 0.0) ? radius : std::min(w.minRadius, radius);
+}
+
+void particlesChanged(WorldImpl& w) {
+  w.needRebuild = true;
+  w.forcesValid = false;
+  w.dtChecked = false;
+}
+
+}  // namespace
+
+void World::noteChange() {
+  // Keep the dissipation counted so far across a change of the particle set or velocities.
+  if (mImpl->forcesValid && mImpl->stepCount > 0) mImpl->dissipatedCarry = energy().dissipated;
+  mImpl->forcesValid = false;
+}
+
+BodyIndex World::addSphere(const Vec3& centre, double radius, MaterialId m, const Vec3& velocity, bool fixed) {
+  noteChange();
+  auto& w = *mImpl;
+  if (m < 0 || static_cast<std::size_t>(m) >= w.materials.size()) throw std::invalid_argument(fmt::format("addSphere: material id {} out of range [0, {})", m, w.materials.size()));
+  if (!(radius > 0.0)) throw std::invalid_argument(fmt::format("addSphere: radius {} must be > 0 m", radius));
+  const double mass = w.materials[static_cast<std::size_t>(m)].density * 4.0 / 3.0 * M_PI * radius * radius * radius;
+  const double I = 0.4 * mass * radius * radius;
+  const BodyIndex b = pushBody(w, centre, Quat::Identity(), velocity, Vec3::Zero(), mass, Vec3::Constant(I), fixed, true, 1);
+  pushSphere(w, b, Vec3::Zero(), radius, m);
+  particlesChanged(w);
+  return b;
+}
+
+BodyIndex World::addClump(const ClumpTemplate& t, MaterialId m, const Pose& pose, const Vec3& velocity, const Vec3& angularVelocity,
+                          bool fixed) {
+  auto& w = *mImpl;
+  if (m < 0 || static_cast<std::size_t>(m) >= w.materials.size()) throw std::invalid_argument(fmt::format("addClump: material id {} out of range [0, {})", m, w.materials.size()));
+  const MassProperties mp = computeMassProperties(t, w.materials[static_cast<std::size_t>(m)].density);
+  return addClump(t, mp, m, pose, velocity, angularVelocity, fixed);
+}
+
+BodyIndex World::addClump(const ClumpTemplate& t, const MassProperties& mp, MaterialId m, const Pose& pose, const Vec3& velocity,
+                          const Vec3& angularVelocity, bool fixed) {
+  noteChange();
+  auto& w = *mImpl;
+  if (m < 0 || static_cast<std::size_t>(m) >= w.materials.size()) throw std::invalid_argument(fmt::format("addClump: material id {} out of range [0, {})", m, w.materials.size()));
+  if (t.size() == 0 || t.centres.size() != t.radii.size()) throw std::invalid_argument(fmt::format("addClump: template '{}' needs matching, non-empty centres and radii", t.name));
+  for (double r : t.radii) if (!(r > 0.0)) throw std::invalid_argument(fmt::format("addClump: template '{}' has radius {} (must be > 0 m)", t.name, r));
+  if (!(mp.mass > 0.0) || !(mp.principalMoments.minCoeff() > 0.0)) throw std::invalid_argument(fmt::format("addClump: template '{}' has non-positive mass or moments", t.name));
+  const ClumpTemplate pt = toPrincipalFrame(t, mp);
+  const Vec3 com = pose * mp.centreOfMass;
+  Mat3 axes = mp.principalAxes;
+  if (axes.determinant() < 0.0) axes.col(2) = -axes.col(2);
+  const Quat q(Mat3(pose.linear() * axes));
+  const BodyIndex b = pushBody(w, com, q, velocity, angularVelocity, mp.mass, mp.principalMoments, fixed, false, pt.size());
+  for (std::size_t k = 0; k < pt.size(); ++k) pushSphere(w, b, pt.centres[k], pt.radii[k], m);
+  particlesChanged(w);
+  return b;
+}
+
+WallIndex World::addWall(WallDef def) {
+  auto& w = *mImpl;
+  if (def.material < 0 || static_cast<std::size_t>(def.material) >= w.materials.size())
+    throw std::invalid_argument(fmt::format("addWall: wall '{}' material id {} out of range [0, {})", def.name, def.material, w.materials.size()));
+  auto motion = def.motion;
+  w.walls.push_back(makeWallData(std::move(def)));
+  const auto idx = static_cast<WallIndex>(w.walls.size() - 1);
+  if (motion) {
+    w.walls.back().def.motion = motion;
+    w.walls.back().state = motion(w.time);
+    w.walls.back().refresh();
+  }
+  w.walls.back().poseAtBuild = w.walls.back().state.pose;
+  w.needRebuild = true;
+  w.forcesValid = false;
+  return idx;
+}
+
+void World::setWallMotion(WallIndex wi, std::function<WallState(double)> motion) {
+  auto& w = *mImpl;
+  WallData& wall = w.walls.at(static_cast<std::size_t>(wi));
+  wall.def.motion = std::move(motion);
+  wall.servo.reset();
+  if (wall.def.motion) { wall.state = wall.def.motion(w.time); wall.refresh(); }
+  else { wall.state.velocity.setZero(); wall.state.angularVelocity.setZero(); }
+}
+
+void World::setWallServo(WallIndex wi, const ServoSettings& s) {
+  auto& w = *mImpl;
+  WallData& wall = w.walls.at(static_cast<std::size_t>(wi));
+  if (!(s.axis.norm() > 0.0)) throw std::invalid_argument("setWallServo: axis must be non-zero");
+  if (!(s.gain > 0.0) || !(s.maxSpeed > 0.0)) throw std::invalid_argument("setWallServo: gain and maxSpeed must be > 0");
+  ServoSettings c = s;
+  c.axis.normalize();
+  wall.servo = c;
+  wall.def.motion = nullptr;
+  wall.state.angularVelocity.setZero();
+}
+
+std::size_t World::wallCount() const { return mImpl->walls.size(); }
+
+void World::setBodyFixed(BodyIndex bi, bool fixed) {
+  noteChange();
+  auto& w = *mImpl;
+  BodyStore& b = w.bodies;
+  const auto k = static_cast<std::size_t>(bi);
+  if (bi < 0 || k >= b.size()) throw std::invalid_argument(fmt::format("setBodyFixed: body {} out of range", bi));
+  b.fixed[k] = fixed ? 1 : 0;
+  if (fixed) {
+    b.velocity[k].setZero();
+    b.angularMomentum[k].setZero();
+    b.angularVelocity[k].setZero();
+  }
+  const auto first = static_cast<std::size_t>(b.firstSphere[k]);
+  for (std::size_t e = first; e < first + static_cast<std::size_t>(b.sphereCount[k]); ++e) {
+    w.spheres.invMass[e] = fixed ? 0.0 : 1.0 / b.mass[k];
+    w.spheres.inertia[e] = fixed ? 0.0 : b.inertia[k].minCoeff();
+  }
+  updateSpheresFromBodies(b, w.spheres, 1);
+  w.needRebuild = true;
+  w.forcesValid = false;
+}
+
+void World::setBodyVelocity(BodyIndex bi, const Vec3& v, const Vec3& omega) {
+  noteChange();
+  auto& w = *mImpl;
+  BodyStore& b = w.bodies;
+  const auto k = static_cast<std::size_t>(bi);
+  if (bi < 0 || k >= b.size()) throw std::invalid_argument(fmt::format("setBodyVelocity: body {} out of range", bi));
+  if (b.fixed[k]) return;
+  b.velocity[k] = v;
+  const Mat3 R = b.orientation[k].toRotationMatrix();
+  b.angularMomentum[k] = R * b.inertia[k].cwiseProduct(R.transpose() * omega);
+  b.angularVelocity[k] = omega;
+  updateSpheresFromBodies(b, w.spheres, 1);
+  w.forcesValid = false;
+}
+
+void World::setBodyPose(BodyIndex bi, const Vec3& x, const Quat& q) {
+  noteChange();
+  auto& w = *mImpl;
+  BodyStore& b = w.bodies;
+  const auto k = static_cast<std::size_t>(bi);
+  if (bi < 0 || k >= b.size()) throw std::invalid_argument(fmt::format("setBodyPose: body {} out of range", bi));
+  const Vec3 wb = b.orientation[k].toRotationMatrix().transpose() * b.angularVelocity[k];
+  b.position[k] = x;
+  b.orientation[k] = q.normalized();
+  const Mat3 R = b.orientation[k].toRotationMatrix();
+  b.angularVelocity[k] = R * wb;
+  b.angularMomentum[k] = R * b.inertia[k].cwiseProduct(wb);
+  updateSpheresFromBodies(b, w.spheres, 1);
+  w.needRebuild = true;
+  w.forcesValid = false;
+}
+
+std::size_t World::freezeOutside(const Vec3& lo, const Vec3& hi) {
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < mImpl->bodies.size(); ++k) {
+    const Vec3& x = mImpl->bodies.position[k];
+    if (mImpl->bodies.fixed[k]) continue;
+    if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) {
+      setBodyFixed(static_cast<BodyIndex>(k), true);
+      ++count;
+    }
+  }
+  return count;
+}
+
+double World::rayleighStep() const {
+  const auto& w = *mImpl;
+  double best = 0.0;
+  for (std::size_t k = 0; k < w.spheres.size(); ++k) {
+    const double t = rayleighTimeStep(w.materials[static_cast<std::size_t>(w.spheres.material[k])], w.spheres.radius[k]);
+    if (best == 0.0 || t < best) best = t;
+  }
+  return best;
+}
+
+namespace {
+
+std::expected<void, std::string> checkDt(const WorldImpl& w, double dt) {
+  // Smallest Rayleigh step over the (material, radius) combinations present.
+  std::size_t worst = 0;
+  double best = 0.0;
+  for (std::size_t k = 0; k < w.spheres.size(); ++k) {
+    const double t = rayleighTimeStep(w.materials[static_cast<std::size_t>(w.spheres.material[k])], w.spheres.radius[k]);
+    if (best == 0.0 || t < best) { best = t; worst = k; }
+  }
+  if (best == 0.0) return {};
+  return checkTimeStep(dt, w.materials[static_cast<std::size_t>(w.spheres.material[worst])], w.spheres.radius[worst], w.settings.maxStableFraction);
+}
+
+void rebuildNeighbours(WorldImpl& w) {
+  const auto t0 = Clock::now();
+  if (w.skin <= 0.0) w.skin = w.settings.skin > 0.0 ? w.settings.skin : w.autoSkin();
+  // JKR pairs interact down to delta_c < 0: the neighbour lists reach that far beyond touch.
+  double rMax = 0.0;
+  for (double r : w.spheres.radius) rMax = std::max(rMax, r);
+  w.reach = 0.0;
+  for (const auto& p : w.table.params)
+    if (models::isJkrLaw(p.law) && rMax > 0.0) w.reach = std::max(w.reach, -models::jkrBreakOverlap(models::JkrParams{p.gamma, p.eStar, rMax}));
+  std::swap(w.pairs, w.oldPairs);
+  std::swap(w.history, w.oldHistory);
+  updateBroadPhase(w.spheres, w.bodies, w.skin, w.reach, w.settings.threads, w.pairs);
+  transferHistory(w.oldPairs, w.oldHistory, w.pairs, w.history);
+  std::swap(w.wallPairs, w.oldWallPairs);
+  std::swap(w.wallHistory, w.oldWallHistory);
+  updateWallCandidates(w.spheres, w.bodies, w.walls, w.skin, w.reach, w.settings.threads, w.wallPairs);
+  transferWallHistory(w.oldWallPairs, w.oldWallHistory, w.wallPairs, w.wallHistory);
+  // The old buffers are only needed during the transfer; free them (rebuilds are rare).
+  w.oldPairs = PairList{};
+  w.oldHistory = std::vector<models::ContactHistory>{};
+  w.oldWallPairs = WallPairList{};
+  w.oldWallHistory = std::vector<WallHistory>{};
+  w.wallForces.force.resize(w.wallPairs.size());
+  w.wallForces.torque.resize(w.wallPairs.size());
+  w.wallForces.wallTorque.resize(w.wallPairs.size());
+  w.positionAtBuild = w.spheres.position;
+  // Reach of wall rotations: farthest corner of the particle bounding box from any wall origin.
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (const auto& p : w.spheres.position) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+  w.wallReachRadius = 0.0;
+  for (auto& wall : w.walls) {
+    wall.poseAtBuild = wall.state.pose;
+    if (w.spheres.size() == 0) continue;
+    for (int c = 0; c < 8; ++c) {
+      const Vec3 corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      w.wallReachRadius = std::max(w.wallReachRadius, (corner - wall.state.pose.translation()).norm() + w.skin);
+    }
+  }
+  w.needRebuild = false;
+  ++w.times.rebuilds;
+  w.times.broadPhase += since(t0);
+}
+
+bool needsRebuild(const WorldImpl& w) {
+  if (w.needRebuild) return true;
+  const double half = 0.5 * w.skin;
+  double maxD2 = 0.0;
+  const std::size_t n = w.spheres.size();
+  for (std::size_t k = 0; k < n; ++k) maxD2 = std::max(maxD2, (w.spheres.position[k] - w.positionAtBuild[k]).squaredNorm());
+  const double ds = std::sqrt(maxD2);
+  if (ds > half) return true;
+  double dw = 0.0;
+  for (const auto& wall : w.walls) {
+    const double d = (wall.state.pose.translation() - wall.poseAtBuild.translation()).norm() +
+                     rotationAngle(wall.state.pose.linear(), wall.poseAtBuild.linear()) * w.wallReachRadius;
+    dw = std::max(dw, d);
+  }
+  return ds + dw > w.skin;
+}
+
+void updateWalls(WorldImpl& w, double t, double dt) {
+  for (auto& wall : w.walls) {
+    if (wall.servo) {
+      const ServoSettings& s = *wall.servo;
+      const double err = wall.load.force.dot(s.axis) - s.targetForce;
+      const double v = std::clamp(s.gain * err, -s.maxSpeed, s.maxSpeed);
+      wall.state.velocity = v * s.axis;
+      wall.state.pose.translation() += wall.state.velocity * dt;
+    } else if (wall.def.motion) {
+      wall.state = wall.def.motion(t);
+    }
+    wall.refresh();
+  }
+}
+
+double mechanicalEnergy(const World& world) { return world.energy().total(); }
+
+std::expected<void, StepError> checkState(const WorldImpl& w) {
+  const BodyStore& b = w.bodies;
+  const double vmax2 = w.settings.runawaySpeed * w.settings.runawaySpeed;
+  std::vector<std::size_t> bad;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const double v2 = b.velocity[k].squaredNorm();
+    const double x2 = b.position[k].squaredNorm();
+    if (!(v2 <= vmax2) || !std::isfinite(x2) || !std::isfinite(b.angularMomentum[k].squaredNorm())) {
+      bad.push_back(k);
+      if (bad.size() >= 20) break;
+    }
+  }
+  if (bad.empty()) return {};
+  StepError e;
+  std::string list;
+  for (std::size_t k : bad) {
+    ParticleDump d{static_cast<BodyIndex>(k), b.position[k], b.velocity[k], b.angularVelocity[k], b.force[k]};
+    e.particles.push_back(d);
+    list += fmt::format("\n  body {}: x = ({:.6g}, {:.6g}, {:.6g}) m, v = ({:.6g}, {:.6g}, {:.6g}) m/s, F = ({:.6g}, {:.6g}, {:.6g}) N", k,
+                        d.position.x(), d.position.y(), d.position.z(), d.velocity.x(), d.velocity.y(), d.velocity.z(), d.force.x(),
+                        d.force.y(), d.force.z());
+  }
+  e.message = fmt::format("step {} (t = {:.9g} s): {} body(ies) with NaN state or speed above {:g} m/s (time step too large or overlapping "
+                          "initial particles?):{}",
+                          w.stepCount, w.time, bad.size(), w.settings.runawaySpeed, list);
+  return std::unexpected(e);
+}
+
+}  // namespace
+
+std::expected<void, std::string> World::setTimeStep(double dt) {
+  auto ok = checkDt(*mImpl, dt);
+  if (!ok) return ok;
+  mImpl->settings.timeStep = dt;
+  return {};
+}
+
+std::expected<void, StepError> World::step() {
+  WorldImpl& w = *mImpl;
+  const double dt = w.settings.timeStep;
+  if (w.tableDirty) w.rebuildTable();
+  if (!w.dtChecked) {
+    if (auto ok = checkDt(w, dt); !ok) return std::unexpected(StepError{ok.error(), {}});
+    w.dtChecked = true;
+  }
+  if (!w.forcesValid) {
+    w.shrink();
+    updateSpheresFromBodies(w.bodies, w.spheres, w.settings.threads);
+    if (needsRebuild(w)) rebuildNeighbours(w);
+    const auto t0 = Clock::now();
+    formBonds(w);
+    computeContactForces(w);
+    computeBondForces(w);
+    accumulateBodyForces(w);
+    w.times.contactForces += since(t0);
+    w.forcesValid = true;
+    // Energy baseline: what the system holds now plus what was already dissipated.
+    w.energyInput = mechanicalEnergy(*this) + w.dissipatedCarry - w.wallWork;
+  }
+
+  auto t0 = Clock::now();
+  integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads);
+  updateWalls(w, w.time + dt, dt);
+  w.times.integrate += since(t0);
+
+  if (needsRebuild(w)) rebuildNeighbours(w);
+
+  t0 = Clock::now();
+  if (!w.bondTable.empty()) {
+    formBonds(w);
+  }
+  computeContactForces(w);
+  if (!w.bonds.empty()) computeBondForces(w);
+  accumulateBodyForces(w);
+  w.times.contactForces += since(t0);
+
+  t0 = Clock::now();
+  const bool ok = integrateSecondHalf(w.bodies, w.settings.gravity, dt, w.settings.threads, w.settings.runawaySpeed);
+  w.times.integrate += since(t0);
+  w.time += dt;
+  ++w.stepCount;
+  for (const auto& wall : w.walls) {
+    // Work done by the wall on the particles: -(F_on_wall . v + T_on_wall . omega) dt.
+    w.wallWork -= (wall.load.force.dot(wall.state.velocity) + wall.load.torque.dot(wall.state.angularVelocity)) * dt;
+  }
+  if (ok) return {};
+  return checkState(w);
+}
+
+std::expected<void, StepError> World::advance(double duration) {
+  const auto n = static_cast<std::int64_t>(std::llround(duration / mImpl->settings.timeStep));
+  for (std::int64_t k = 0; k < n; ++k) {
+    if (auto r = step(); !r) return r;
+  }
+  return {};
+}
+
+double World::time() const { return mImpl->time; }
+double World::timeStep() const { return mImpl->settings.timeStep; }
+std::int64_t World::stepCount() const { return mImpl->stepCount; }
+
+WorldView World::view() const {
+  const WorldImpl& w = *mImpl;
+  WorldView v;
+  v.time = w.time;
+  v.spheres.position = w.spheres.position;
+  v.spheres.radius = w.spheres.radius;
+  v.spheres.body = w.spheres.body;
+  v.spheres.material = w.spheres.material;
+  v.bodies.position = w.bodies.position;
+  v.bodies.orientation = w.bodies.orientation;
+  v.bodies.velocity = w.bodies.velocity;
+  v.bodies.angularVelocity = w.bodies.angularVelocity;
+  v.bodies.mass = w.bodies.mass;
+  v.bodies.fixed = w.bodies.fixed;
+  w.wallViews.resize(w.walls.size());
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const WallData& wall = w.walls[k];
+    w.wallViews[k] = WallView{wall.def.shape.get(), wall.state.pose, wall.def.material, wall.def.name, wall.def.visible};
+  }
+  v.walls = w.wallViews;
+  return v;
+}
+
+WallLoad World::wallLoad(WallIndex wi) const { return mImpl->walls.at(static_cast<std::size_t>(wi)).load; }
+WallState World::wallState(WallIndex wi) const { return mImpl->walls.at(static_cast<std::size_t>(wi)).state; }
+std::size_t World::bodyCount() const { return mImpl->bodies.size(); }
+std::size_t World::sphereCount() const { return mImpl->spheres.size(); }
+BodyIndex World::sphereBody(SphereIndex s) const { return mImpl->spheres.body.at(static_cast<std::size_t>(s)); }
+Vec3 World::bodyForce(BodyIndex b) const { return mImpl->bodies.force.at(static_cast<std::size_t>(b)); }
+Vec3 World::bodyTorque(BodyIndex b) const { return mImpl->bodies.torque.at(static_cast<std::size_t>(b)); }
+Vec3 World::bodyInertia(BodyIndex b) const { return mImpl->bodies.inertia.at(static_cast<std::size_t>(b)); }
+Vec3 World::bodyAngularMomentum(BodyIndex b) const { return mImpl->bodies.angularMomentum.at(static_cast<std::size_t>(b)); }
+
+Energy World::energy() const {
+  const WorldImpl& w = *mImpl;
+  Energy e;
+  const BodyStore& b = w.bodies;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    if (b.fixed[k]) continue;
+    e.translational += 0.5 * b.mass[k] * b.velocity[k].squaredNorm();
+    e.rotational += 0.5 * b.angularVelocity[k].dot(b.angularMomentum[k]);
+    e.gravitational -= b.mass[k] * w.settings.gravity.dot(b.position[k]);
+  }
+  // Elastic energy from the current overlaps and springs (same kernels as the force pass).
+  const SphereStore& s = w.spheres;
+  if (!w.tableDirty) {
+    for (std::size_t k = 0; k < w.pairs.size(); ++k) {
+      const auto& h = w.history[k];
+      if (!h.active) continue;
+      const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
+      const double delta = s.radius[i] + s.radius[j] - (s.position[i] - s.position[j]).norm();
+      if (delta <= 0.0) continue;
+      const auto& p = w.table.at(s.material[i], s.material[j]);
+      const double rStar = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+      const double sqrtRd = std::sqrt(rStar * delta);
+      const double fnEl = models::HertzNormal::elasticForce(p.eStar, sqrtRd, delta);
+      e.elastic += models::HertzNormal::energy(fnEl, delta) + 0.5 * 8.0 * p.gStar * sqrtRd * h.xi.squaredNorm();
+      if (p.law == models::LawId::HertzEpsd) {
+        const double kr = 2.25 * (fnEl / delta) * p.muR * p.muR * rStar * rStar;
+        if (kr > 0.0) e.elastic += 0.5 * h.rolling.squaredNorm() / kr;
+      }
+    }
+    const double mergeCos = std::cos(w.settings.mergeAngle * M_PI / 180.0);
+    for (std::size_t k = 0; k < w.wallPairs.size(); ++k) {
+      const auto si = static_cast<std::size_t>(w.wallPairs.sphere[k]);
+      const WallData& wall = w.walls[static_cast<std::size_t>(w.wallPairs.wall[k])];
+      WallFeature f[cMaxWallFeatures];
+      const int nf = wallFeatures(wall, s.position[si], s.radius[si], 0.0, mergeCos, f);
+      const auto& p = w.table.at(s.material[si], wall.def.material);
+      for (int m = 0; m < nf; ++m) {
+        const double delta = s.radius[si] - f[m].distance;
+        if (delta <= 0.0) continue;
+        const double sqrtRd = std::sqrt(s.radius[si] * delta);
+        const double fnEl = models::HertzNormal::elasticForce(p.eStar, sqrtRd, delta);
+        e.elastic += models::HertzNormal::energy(fnEl, delta);
+        for (const auto& sl : w.wallHistory[k].slot)
+          if (sl.feature == f[m].feature && sl.normal.dot(f[m].normal) > 0.99) { e.elastic += 0.5 * 8.0 * p.gStar * sqrtRd * sl.history.xi.squaredNorm(); break; }
+      }
+    }
+  }
+  e.wallWork = w.wallWork;
+  e.dissipated = w.energyInput + w.wallWork - e.total();
+  return e;
+}
+
+const std::vector<ContactEvent>& World::contacts() const { return mImpl->events; }
+std::size_t World::bondCount() const { return mImpl->bonds.size(); }
+std::size_t World::brokenBondCount() const { return mImpl->brokenBonds; }
+std::size_t World::activeContactCount() const { return mImpl->activeContacts; }
+PhaseTimes World::phaseTimes() const { return mImpl->times; }
+
+std::size_t World::memoryBytes() const {
+  const WorldImpl& w = *mImpl;
+  auto cap = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+  std::size_t m = 0;
+  const SphereStore& s = w.spheres;
+  m += cap(s.position) + cap(s.velocity) + cap(s.omega) + cap(s.omegaMag) + cap(s.omegaInv) + cap(s.simple) + cap(s.comOffset) + cap(s.radius) + cap(s.invMass) + cap(s.inertia) + cap(s.body) +
+       cap(s.material) + cap(s.localOffset) + cap(s.force) + cap(s.torque);
+  const BodyStore& b = w.bodies;
+  m += cap(b.position) + cap(b.velocity) + cap(b.orientation) + cap(b.angularMomentum) + cap(b.angularVelocity) + cap(b.force) +
+       cap(b.torque) + cap(b.mass) + cap(b.inertia) + cap(b.fixed) + cap(b.simple) + cap(b.firstSphere) + cap(b.sphereCount);
+  for (const PairList* p : {&w.pairs, &w.oldPairs}) m += cap(p->first) + cap(p->second) + cap(p->rowStart) + cap(p->colStart) + cap(p->colPair);
+  m += cap(w.history) + cap(w.oldHistory) + cap(w.pairForces.force) + cap(w.pairForces.torqueI) + cap(w.pairForces.torqueJ);
+  m += cap(w.wallPairs.sphere) + cap(w.wallPairs.wall) + cap(w.wallPairs.rowStart) + cap(w.oldWallPairs.sphere) + cap(w.oldWallPairs.wall) +
+       cap(w.oldWallPairs.rowStart) + cap(w.wallHistory) + cap(w.oldWallHistory) + cap(w.wallForces.force) + cap(w.wallForces.torque) +
+       cap(w.wallForces.wallTorque) + cap(w.positionAtBuild) + cap(w.events) + cap(w.bonds);
+  return m;
+}
+
+}  // namespace dem

@@ -1,0 +1,92 @@
+#pragma once
+/// Internal state of dem::World (never included outside engine/src).
+#include <vector>
+
+#include "bonds.hpp"
+#include "contact_cache.hpp"
+#include "dem/world.hpp"
+#include "models/contact_types.hpp"
+#include "particle_store.hpp"
+#include "walls.hpp"
+
+namespace dem {
+
+/// Mixed parameters of every material pair, row-major [a * count + b].
+struct PairTable {
+  std::size_t count = 0;
+  std::vector<models::PairParams> params;
+  const models::PairParams& at(MaterialId a, MaterialId b) const {
+    return params[static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b)];
+  }
+};
+
+/// Per-pair outputs for the deterministic parallel gather.
+struct PairForces {
+  std::vector<Vec3> force;     ///< on sphere i (unit: N)
+  std::vector<Vec3> torqueI;   ///< about centre of i (unit: N m)
+  std::vector<Vec3> torqueJ;   ///< about centre of j (unit: N m)
+};
+
+/// Per wall-entry outputs.
+struct WallPairForces {
+  std::vector<Vec3> force;      ///< on the sphere (unit: N)
+  std::vector<Vec3> torque;     ///< about the sphere centre (unit: N m)
+  std::vector<Vec3> wallTorque; ///< torque on the wall about its origin (unit: N m)
+};
+
+struct WorldImpl {
+  WorldSettings settings;
+  std::vector<Material> materials;
+  std::vector<std::vector<std::optional<InteractionParams>>> interactions;
+  PairTable table;
+  bool tableDirty = true;
+
+  std::vector<std::optional<BondParams>> bondTable;  ///< [a * count + b], a <= b
+  std::vector<std::uint8_t> bondFormed;             ///< bonds of the pair were formed
+  std::vector<Bond> bonds;
+  std::size_t brokenBonds = 0;
+
+  SphereStore spheres;
+  BodyStore bodies;
+  std::vector<WallData> walls;
+  mutable std::vector<WallView> wallViews;
+
+  // Neighbour lists and contact cache (double-buffered).
+  PairList pairs, oldPairs;
+  std::vector<models::ContactHistory> history, oldHistory;
+  PairForces pairForces;
+  std::vector<double> pairScale, pairDampScale;   ///< multi-contact weights per pair (physics.md 4)
+  std::vector<double> wallScale, wallDampScale;   ///< per wall entry x cMaxWallFeatures
+  WallPairList wallPairs, oldWallPairs;
+  std::vector<WallHistory> wallHistory, oldWallHistory;
+  WallPairForces wallForces;
+  std::vector<Vec3> positionAtBuild;
+  bool needRebuild = true;
+  double skin = 0.0;
+  double reach = 0.0;            ///< extra detection reach beyond touch (JKR) (unit: m)
+  double wallReachRadius = 0.0;  ///< max distance of any point of interest from a wall origin (m)
+
+  double time = 0.0;
+  std::int64_t stepCount = 0;
+  bool forcesValid = false;
+  bool dtChecked = false;
+  double minRadius = 0.0;
+  double mergeCos = 0.94;  ///< cos(settings.mergeAngle)
+
+  // Energy bookkeeping.
+  double elasticEnergy = 0.0;
+  double dissipated = 0.0;
+  double wallWork = 0.0;
+  double dissipatedCarry = 0.0;  ///< dissipation before the last change of particles (J)
+  double energyInput = 0.0;     ///< mechanical energy + dissipation at the last reset (J)
+
+  std::vector<ContactEvent> events;
+  std::size_t activeContacts = 0;
+  PhaseTimes times;
+
+  void rebuildTable();
+  void shrink();  ///< release spare vector capacity (after particles were added)
+  double autoSkin() const;
+};
+
+}  // namespace dem

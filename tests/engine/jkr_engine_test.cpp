@@ -1,0 +1,122 @@
+// JKR cohesion in the engine (physics.md 2): the force-overlap curve's key points, the pull-off
+// force, the resting overlap under gravity, and V2's touch hysteresis.
+#include <catch2/catch.hpp>
+
+#include "models/cohesion_jkr.hpp"
+#include "test_helpers.hpp"
+
+using namespace dem;
+using namespace dem::test;
+
+namespace {
+
+const Material cSoft = materialE("soft", 1e7, 0.3, 1100);
+constexpr double cGamma = 0.05, cR = 0.005;
+
+double eStarWall() { return 1.0 / (2.0 * (1.0 - cSoft.poisson * cSoft.poisson) / cSoft.youngsModulus()); }
+models::JkrParams jkrParams() { return models::JkrParams{cGamma, eStarWall(), cR}; }
+
+/// A sphere above the plane z = 0 with centre at R - delta; returns the world.
+World jkrWorld(double delta, const Vec3& g, JkrVersion version = JkrVersion::V1, double e = 0.3) {
+  WorldSettings s;
+  s.gravity = g;
+  s.timeStep = 2e-6;
+  s.jkrVersion = version;
+  World w(s);
+  const MaterialId id = w.addMaterial(cSoft);
+  InteractionParams ip;
+  ip.restitution = e;
+  ip.staticFriction = 0.5;
+  ip.rollingFriction = 0.0;
+  ip.surfaceEnergy = cGamma;
+  w.setInteraction(id, id, ip);
+  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id));
+  w.addSphere(Vec3(0, 0, cR - delta), cR, id);
+  return w;
+}
+
+/// Force on the sphere (along +z) right at the start.
+double forceAt(double delta, JkrVersion v = JkrVersion::V1) {
+  World w = jkrWorld(delta, Vec3::Zero(), v);
+  REQUIRE(w.step());
+  return -w.wallLoad(0).force.z();
+}
+
+/// Overlap on the stable branch where F_JKR = f (bisection on a over u^3 > 9/4).
+double stableOverlapForForce(double f) {
+  const auto p = jkrParams();
+  double lo = models::jkrMaxAttractionRadius(p), hi = 100.0 * lo;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (models::jkrForceFromRadius(mid, p) < f ? lo : hi) = mid;
+  }
+  return models::jkrOverlapFromRadius(0.5 * (lo + hi), p);
+}
+
+}  // namespace
+
+TEST_CASE("JKR in the engine follows the key points of the F(delta) curve", "[engine]") {
+  const auto p = jkrParams();
+  const double piGR = M_PI * cGamma * cR;
+  CHECK(forceAt(0.0) == Approx(-8.0 / 3.0 * piGR).epsilon(1e-3));
+  CHECK(forceAt(models::jkrMaxAttractionOverlap(p)) == Approx(-3.0 * piGR).epsilon(1e-3));
+  // V1 attracts on approach inside delta_c and not beyond it.
+  CHECK(forceAt(0.98 * models::jkrBreakOverlap(p)) < -1.5 * piGR);
+  CHECK(forceAt(1.02 * models::jkrBreakOverlap(p)) == 0.0);
+  // V2: nothing before touch.
+  CHECK(forceAt(0.5 * models::jkrBreakOverlap(p), JkrVersion::V2) == 0.0);
+}
+
+TEST_CASE("A JKR sphere resting on a plane under gravity sits at the analytic overlap", "[engine]") {
+  const double mg = sphereMass(cSoft.density, cR) * 9.81;
+  const double expect = stableOverlapForForce(mg);
+  World w = jkrWorld(0.0, Vec3(0, 0, -9.81));
+  REQUIRE(w.advance(0.3));
+  const double delta = cR - w.view().bodies.position[0].z();
+  CHECK(delta == Approx(expect).epsilon(0.01));
+  CHECK(std::abs(w.view().bodies.velocity[0].z()) < 1e-6);
+}
+
+TEST_CASE("The pull-off force of a sphere pulled from a plane is the curve minimum 3 pi gamma R*", "[engine]") {
+  const double m = sphereMass(cSoft.density, cR);
+  const double fMax = 3.0 * M_PI * cGamma * cR;  // physics.md 2.3: deepest attraction of EDEM's curve
+  auto detaches = [&](double pull) {
+    // Start at rest at the equilibrium for the pull (or at the max-attraction point if none).
+    const double delta = pull < fMax ? stableOverlapForForce(-pull) : models::jkrMaxAttractionOverlap(jkrParams());
+    World w = jkrWorld(delta, Vec3(0, 0, pull / m));
+    REQUIRE(w.advance(0.1));
+    return w.view().bodies.position[0].z() > cR + 1e-4;
+  };
+  CHECK_FALSE(detaches(0.99 * fMax));
+  CHECK(detaches(1.01 * fMax));
+}
+
+TEST_CASE("JKR V2 attaches only at touch and detaches below delta_c", "[engine]") {
+  const auto p = jkrParams();
+  // Approach slowly from outside delta_c: no force until delta = 0.
+  WorldSettings s;
+  s.gravity = Vec3::Zero();
+  s.timeStep = 2e-6;
+  s.jkrVersion = JkrVersion::V2;
+  s.recordContacts = true;
+  World w(s);
+  const MaterialId id = w.addMaterial(cSoft);
+  InteractionParams ip;
+  ip.restitution = 0.3;
+  ip.surfaceEnergy = cGamma;
+  w.setInteraction(id, id, ip);
+  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id));
+  const double start = 2.0 * models::jkrBreakOverlap(p);  // negative: a gap
+  w.addSphere(Vec3(0, 0, cR - start), cR, id, Vec3(0, 0, -0.001));
+  bool forceBeforeTouch = false, touched = false;
+  for (int k = 0; k < 200000 && !touched; ++k) {
+    REQUIRE(w.step());
+    const double delta = cR - w.view().bodies.position[0].z();
+    if (delta < 0.0 && !w.contacts().empty()) forceBeforeTouch = true;
+    if (delta >= 0.0) touched = true;
+  }
+  CHECK(touched);
+  CHECK_FALSE(forceBeforeTouch);
+  REQUIRE(w.step());
+  CHECK(w.contacts().size() == 1);  // attached now
+}
