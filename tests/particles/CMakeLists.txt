@@ -1,0 +1,1 @@
+seedlab_test(particles_tests DEPS seedlab_particles)
