@@ -1,0 +1,1 @@
+seedlab_test(gap_tests DEPS seedlab_gap)
