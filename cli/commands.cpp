@@ -215,6 +215,7 @@ void registerCommands(CLI::App& app) {
 
   registerExtraCommands(app);
   registerRigCommands(app);
+  registerGalleryCommand(app);
 }
 
 }  // namespace dem::cli

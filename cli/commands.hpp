@@ -29,4 +29,6 @@ namespace dem::cli {
 void registerExtraCommands(CLI::App& app);
 /// `seedlab sweep` and `seedlab demo`, in rig_commands.cpp.
 void registerRigCommands(CLI::App& app);
+/// `seedlab gallery`, in gallery.cpp.
+void registerGalleryCommand(CLI::App& app);
 }  // namespace dem::cli
