@@ -45,7 +45,9 @@ dem::World containerWorld(double hx, double hy, double hz, dem::MaterialId& id) 
 
 }  // namespace
 
-TEST_CASE("settle: inserted soil comes to rest and freezes; the saved bed carries a particle", "[model][engine]") {
+// Hidden ([.slow]): ~1 s in Release but many minutes under ASan+UBSan in Debug; run with
+// `particles_tests "[.slow]"` or `particles_tests "settle*"`.
+TEST_CASE("settle: inserted soil comes to rest and freezes; the saved bed carries a particle", "[model][engine][.slow]") {
   std::vector<InsertionTemplate> templates;
   for (SoilShape s : cSoilShapes) templates.push_back(makeInsertionTemplate(*soilTemplate(s, 2.7e-3), 1950.0));
   const double hx = 5e-3, hy = 5e-3, hz = 10e-3;
