@@ -1,14 +1,421 @@
-// DropTower (placeholder until its rig lands: it runs nothing and says so).
+// DropTower: the drop test of seed-soil restitution (rigs.md section 1, the paper's Fig. 9).
+//
+// Instrument. A side camera with its own frame clock (camera.fps, first frame at camera.phase_s
+// after release) renders ONLY the seed, flat and unlit in a key colour (ColorMode::ByMaterial,
+// walls hidden, the bed spheres in another colour), at camera.width x camera.height. A
+// CameraTracker segments the key colour and back-projects the reference point (lowest silhouette
+// pixel, centroid or top) onto the camera's target plane (y = 0, through the drop line). The
+// first impact is the first frame after which the tracked height rises again; H2 is the highest
+// tracked height after it minus the reference's rest height (the tracked height once the seed is
+// at rest; if the time limit comes first, the lowest tracked height after the impact). So the
+// frame rate (the apex falls between frames: H2 biased low by g dt^2 / 2 for an apex dt from the
+// nearest frame), the pixel scale, the reference point and the perspective error are all real.
+//
+// Truth. e_truth = -vz(after) / vz(before) of the centre of mass over the first contact
+// (the first step with an active contact to the first step without one); H2_truth from the exact
+// reference point (lowest sphere bottom, centre of mass, highest sphere top) in engine state.
 #include "rigs/drop_tower.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <random>
+
+#include <fmt/format.h>
+
+#include "dem/world.hpp"
+#include "media/overlay.hpp"
+#include "media/png_io.hpp"
+#include "render/scene_renderer.hpp"
+#include "rig_film.hpp"
+#include "rigs/instruments.hpp"
 #include "rigs/rig_common.hpp"
 
 namespace dem::rigs {
 
-ParamSchema DropTower::schema() const { return rigBaseSchema(); }
+ParamSchema DropTower::schema() const {
+  ParamSchema s = rigBaseSchema();
+  s.real("drop.height_m", 0.2, 0.0, 5.0, "m", "drop height H1 of the seed's lowest point above the bed surface", true);
+  s.real("drop.max_time_s", 1.0, 0.0, 30.0, "s", "time limit of one replicate after release", true);
+  s.real("drop.rest_speed_m_s", 0.01, 0.0, 1.0, "m/s", "the seed is at rest once its speed stays below this", true);
+  s.real("drop.rest_hold_s", 0.05, 0.0, 5.0, "s", "... for this long (after the first impact)");
+  s.optionalReal("drop.box_size_m", 0.0, 1.0, "m", "side of the square soil-box footprint of a frozen bed "
+                 "(unset = preset: quick 0.05, paper 0.1)", true);
+  s.integer("drop.bed_layers", 0, 0, 10, "layers of a frozen bed (0 = preset: quick 1, paper 2)");
+  s.real("camera.fps", 500.0, 1.0, 1e6, "1/s", "frame rate of the high-speed camera", true);
+  s.real("camera.phase_s", 0.0, 0.0, 10.0, "s", "time of the camera's first frame after the release (frame-clock phase)");
+  s.integer("camera.width", 320, 16, 8192, "camera image width (px; a narrow high-speed window along the drop line)");
+  s.integer("camera.height", 960, 16, 8192, "camera image height (px)");
+  s.real("camera.view_height_m", 0.0, 0.0, 10.0, "m",
+         "height of the field of view at the drop line (0 = H1 + 2 seed lengths + 10 %)");
+  s.optionalReal("camera.view_bottom_m", -1.0, 10.0, "m",
+                 "height of the bottom edge of the view above the bed surface (unset = -5 % of the view)");
+  s.choice("camera.projection", "orthographic", {"orthographic", "perspective"},
+           "camera projection (perspective: a pinhole at camera.distance_m, with its parallax error)");
+  s.real("camera.distance_m", 1.0, 0.0, 100.0, "m", "camera distance from the drop line (perspective only)", true);
+  s.choice("camera.reference", "lowest", {"lowest", "centroid", "top"}, "tracked point of the seed's silhouette");
+  s.integer("camera.tolerance", 40, 0, 255, "colour distance of the segmentation");
+  s.setDefault("video.slowmo", 10.0);
+  s.setDefault("video.width", 640);
+  s.setDefault("video.height", 480);
+  return s;
+}
 
-std::expected<RigResult, std::string> DropTower::run(RunContext&) {
-  return std::unexpected(std::string("rig 'drop_tower' is not implemented yet"));
+namespace {
+
+constexpr double cG = 9.81;
+
+/// One replicate's readings.
+struct DropReplicate {
+  double eInstrument = std::nan(""), eTruth = std::nan(""), eFromH2Truth = std::nan("");
+  double h2Instrument = std::nan(""), h2Truth = std::nan("");
+  double restInstrument = std::nan(""), restTruth = std::nan("");
+  double apexTime = std::nan(""), apexTimeTruth = std::nan(""), impactTime = std::nan("");
+  double vBefore = std::nan(""), vAfter = std::nan("");
+  bool atRest = false;
+  double endTime = 0.0;
+  std::size_t frames = 0, framesMissed = 0;
+  struct Row {
+    double t, tracked, truth;
+  };
+  std::vector<Row> track;
+};
+
+/// Uniformly random rotation (normalised 4-D Gaussian).
+Quat randomRotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Quat q(n(rng), n(rng), n(rng), n(rng));
+  q.normalize();
+  return q;
+}
+
+nlohmann::json materialJson(const Material& m) {
+  return {{"density_kg_m3", m.density}, {"shear_modulus_Pa", m.shearModulus}, {"poisson", m.poisson}};
+}
+nlohmann::json interactionJson(const InteractionParams& p) {
+  return {{"restitution", p.restitution}, {"static_friction", p.staticFriction},
+          {"rolling_friction", p.rollingFriction}, {"jkr_surface_energy_J_m2", p.surfaceEnergy}};
+}
+
+/// The exact reference point height of the seed (lowest sphere bottom, COM, highest top).
+double trueReference(const WorldView& v, BodyIndex seed, ReferencePoint ref) {
+  if (ref == ReferencePoint::Centroid) return v.bodies.position[static_cast<std::size_t>(seed)].z();
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = 0; i < v.spheres.size(); ++i) {
+    if (v.spheres.body[i] != seed) continue;
+    lo = std::min(lo, v.spheres.position[i].z() - v.spheres.radius[i]);
+    hi = std::max(hi, v.spheres.position[i].z() + v.spheres.radius[i]);
+  }
+  return ref == ReferencePoint::Lowest ? lo : hi;
+}
+
+media::Point toPoint(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
+
+}  // namespace
+
+std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
+  const auto& p = ctx.params;
+  const std::string preset = p.text("run.preset");
+  const std::string bedKind = p.text("run.bed");
+  if (bedKind == "live")
+    return std::unexpected(std::string(
+        "drop_tower: run.bed = live is not supported (a JKR + bond soil bed under a single seed costs minutes per "
+        "replicate and the seed's rebound is read against a still surface); use run.bed = plane or frozen"));
+  const double h1 = p.real("drop.height_m");
+  const double fps = p.real("camera.fps");
+  const int reps = static_cast<int>(p.integer("run.reps"));
+  auto ref = parseReferencePoint(p.text("camera.reference"));
+  if (!ref) return std::unexpected("camera.reference: unknown '" + p.text("camera.reference") + "'");
+  const bool paper = preset == "paper";
+  const double boxSize = p.optionalReal("drop.box_size_m").value_or(paper ? 0.1 : 0.05);
+  const int layers = p.integer("drop.bed_layers") > 0 ? static_cast<int>(p.integer("drop.bed_layers")) : (paper ? 2 : 1);
+
+  auto seed = seedModel(p, ctx.dataDir);
+  if (!seed) return std::unexpected(seed.error());
+  auto db = loadMaterials(p, {seed->material, "soil"}, {});
+  if (!db) return std::unexpected(db.error());
+  const Material seedMat = *db->material(seed->material);
+  const Material soilMat = *db->material("soil");
+  const InteractionParams seedSoil = *db->interaction(seed->material, "soil");
+  const InteractionParams soilSoil = *db->interaction("soil", "soil");
+
+  // The frozen bed: settled once per run.
+  std::optional<SoilBed> bed;
+  double minRadius = seed->minRadius;
+  if (bedKind == "frozen") {
+    ctx.progress->note(fmt::format("drop_tower: settling a {}-layer frozen bed over {:.0f} x {:.0f} mm", layers,
+                                   boxSize * 1e3, boxSize * 1e3));
+    auto b = prepareFrozenBed(Vec3(-0.5 * boxSize, -0.5 * boxSize, 0), Vec3(0.5 * boxSize, 0.5 * boxSize, 0), soilMat,
+                              soilSoil, layers, static_cast<std::uint64_t>(p.integer("run.random_seed")),
+                              worldSettings(p).threads);
+    if (!b) return std::unexpected("drop_tower: frozen bed: " + b.error());
+    bed = std::move(*b);
+    for (double r : bed->radii) minRadius = std::min(minRadius, r);
+  }
+  const double surface = bed ? bed->surfaceZ : 0.0;
+  auto dt = chooseTimeStep(p, {seedMat, soilMat}, minRadius, 0.4);
+  if (!dt) return std::unexpected(dt.error());
+
+  // The instrument camera: side view along +y at the drop line.
+  const int camW = static_cast<int>(p.integer("camera.width")), camH = static_cast<int>(p.integer("camera.height"));
+  double viewH = p.real("camera.view_height_m");
+  if (viewH == 0.0) viewH = 1.1 * (h1 + 2.0 * seed->length);
+  const double viewBottom = p.optionalReal("camera.view_bottom_m").value_or(-0.05 * viewH);
+  const Vec3 camTarget(0.0, 0.0, surface + viewBottom + 0.5 * viewH);
+  render::Camera cam;
+  if (p.text("camera.projection") == "perspective") {
+    const double dist = p.real("camera.distance_m");
+    const double fov = 2.0 * std::atan(0.5 * viewH / dist) * 180.0 / std::numbers::pi;
+    cam = render::Camera::sideView(camTarget, dist, fov, camW, camH);
+  } else {
+    cam = render::Camera::frontView(camTarget, camH / viewH, camW, camH);
+  }
+  if (auto ok = cam.validate(); !ok) return std::unexpected("camera: " + ok.error());
+  const double pixelSize = 1.0 / cam.pixelsPerMetreAt((cam.position - camTarget).norm());
+  auto renderer = render::SceneRenderer::create();
+  if (!renderer) return std::unexpected("drop_tower camera: " + renderer.error());
+  const media::Color keyColor{1.0, 0.0, 0.0, 1.0};
+  const media::Rgba8 key = media::toRgba8(keyColor);
+
+  RigResult result;
+  result.rig = "drop_tower";
+  result.quantity = "restitution";
+  result.unit = "1";
+  result.preset = preset;
+  RigFilm film(ctx, "drop_tower");
+  if (paper)
+    ctx.progress->note(fmt::format("drop_tower paper preset: {} replicate(s) of up to {:.2f} s simulated at dt = {:.3g} s "
+                                   "(about {:.0f} k steps each, {:.0f} camera frames)",
+                                   reps, p.real("drop.max_time_s"), *dt, p.real("drop.max_time_s") / *dt / 1e3,
+                                   p.real("drop.max_time_s") * fps));
+
+  for (int rep = 0; rep < reps; ++rep) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(p.integer("run.random_seed") + rep));
+    WorldSettings ws = worldSettings(p);
+    ws.timeStep = *dt;
+    World world(ws);
+    if (auto ok = world.setTimeStep(*dt); !ok) return std::unexpected("engine.time_step_s: " + ok.error());
+    auto ids = registerMaterials(world, *db, {seed->material, "soil"});
+    if (bed) addFrozenBed(world, *bed, ids["soil"]);
+    else addBedPlane(world, ids["soil"]);
+    // The seed: orientation, then lift so that its lowest point is H1 above the bed surface.
+    const ClumpTemplate& tpl = seed->variants[static_cast<std::size_t>(rng() % seed->variants.size())];
+    Quat q = p.text("seed.orientation") == "random" ? randomRotation(rng) : Quat::Identity();
+    double lowest = 1e300;
+    for (std::size_t i = 0; i < tpl.centres.size(); ++i) lowest = std::min(lowest, (q * tpl.centres[i]).z() - tpl.radii[i]);
+    Pose pose = Pose::Identity();
+    pose.linear() = q.toRotationMatrix();
+    pose.translation() = Vec3(0.0, 0.0, surface + h1 - lowest);
+    const BodyIndex sb = world.addClump(tpl, ids[seed->material], pose);
+    const auto sbi = static_cast<std::size_t>(sb);
+
+    render::RenderStyle style;
+    style.colorMode = render::ColorMode::ByMaterial;
+    style.materialColors.assign(world.materialCount(), media::Color{0.55, 0.45, 0.35, 1.0});
+    style.materialColors[static_cast<std::size_t>(ids[seed->material])] = keyColor;
+    style.lighting = false;
+    style.showWalls = false;
+    style.scaleBar = false;
+    style.background = {1.0, 1.0, 1.0, 1.0};
+    CameraTracker tracker(cam, key, static_cast<int>(p.integer("camera.tolerance")), *ref);
+
+    DropReplicate r;
+    RestDetector rest(p.real("drop.rest_speed_m_s"), p.real("drop.rest_hold_s"));
+    bool contact = false, impacted = false, leftContact = false;
+    double vzPrev = 0.0, apexTruth = -1e300;
+    double nextFrame = p.real("camera.phase_s");
+    const double tMax = p.real("drop.max_time_s");
+    std::optional<media::Image> apexImage;
+    double apexImageHeight = -1e300;
+    if (rep == 0) {
+      film.begin(world.view(), Vec3(0, 0, surface + 0.5 * (h1 + seed->length)), 1.3 * (h1 + seed->length));
+      // A slightly raised side view, so that the bed is seen.
+      const render::Camera flat = film.camera();
+      const double span = 1.3 * (h1 + seed->length);
+      film.camera() = render::Camera::orbitView(Vec3(0, 0, surface + 0.45 * span), 2.5 * span, 0.0, 8.0,
+                                                2.0 * std::atan(0.5 / 2.5) * 180.0 / std::numbers::pi, flat.width,
+                                                flat.height);
+      film.style().planeExtent = bed ? 0.5 * boxSize : 0.3 * span;
+      film.style().colorMode = render::ColorMode::ByMaterial;
+      film.style().materialColors.assign(world.materialCount(), media::Color{0.55, 0.45, 0.35, 1.0});
+      film.style().materialColors[static_cast<std::size_t>(ids[seed->material])] = {0.85, 0.55, 0.15, 1.0};
+      film.style().materialColors[static_cast<std::size_t>(ids["soil"])] = {0.55, 0.45, 0.35, 1.0};
+    }
+    ctx.progress->start(fmt::format("drop_tower rep {}/{}", rep + 1, reps), tMax);
+    while (world.time() < tMax) {
+      if (ctx.stopRequested()) throw Interrupted{};
+      vzPrev = world.view().bodies.velocity[sbi].z();
+      if (auto ok = world.step(); !ok) return std::unexpected("engine: " + ok.error().message);
+      const auto v = world.view();
+      const bool touching = world.activeContactCount() > 0;
+      const double vz = v.bodies.velocity[sbi].z();
+      if (touching && !contact && !impacted) {
+        impacted = true;
+        r.vBefore = vzPrev;
+        r.impactTime = world.time();
+      }
+      if (!touching && contact && impacted && !leftContact) {
+        leftContact = true;
+        r.vAfter = vz;
+        r.eTruth = vz / -r.vBefore;
+      }
+      contact = touching;
+      const double zTrue = trueReference(v, sb, *ref) - surface;
+      if (leftContact && zTrue > apexTruth) {
+        apexTruth = zTrue;
+        r.apexTimeTruth = world.time();
+      }
+      if (world.time() + 1e-12 >= nextFrame) {
+        nextFrame += 1.0 / fps;
+        auto img = renderer->render(v, cam, style);
+        if (!img) return std::unexpected("drop_tower camera: " + img.error());
+        auto tp = tracker.record(*img, world.time());
+        ++r.frames;
+        double zCam = tp ? tp->world.z() - surface : std::nan("");
+        if (!tp) ++r.framesMissed;
+        r.track.push_back({world.time(), zCam, zTrue});
+        if (rep == 0 && leftContact && tp && zCam > apexImageHeight) {
+          apexImageHeight = zCam;
+          apexImage = std::move(*img);
+        }
+      }
+      if (rep == 0) film.frame(v, fmt::format("t = {:.3f} s", world.time()));
+      if (impacted) {
+        const Vec3& vel = v.bodies.velocity[sbi];
+        if (rest.update(world.time(), vel.norm())) {
+          r.atRest = true;
+          break;
+        }
+      }
+      ctx.progress->update(world.time(), world.stepCount());
+    }
+    ctx.progress->finish();
+    r.endTime = world.time();
+    if (!leftContact)
+      return std::unexpected(fmt::format("drop_tower: the seed did not rebound within drop.max_time_s = {} s", tMax));
+    r.restTruth = trueReference(world.view(), sb, *ref) - surface;
+    r.h2Truth = apexTruth - r.restTruth;
+    r.eFromH2Truth = std::sqrt(std::max(0.0, r.h2Truth) / h1);
+
+    // The camera's reading: first impact = first frame after which the tracked height rises.
+    const double rise = 0.5 * pixelSize;
+    std::size_t kImpact = r.track.size();
+    for (std::size_t k = 0; k + 1 < r.track.size(); ++k) {
+      const double a = r.track[k].tracked, b = r.track[k + 1].tracked;
+      if (std::isfinite(a) && std::isfinite(b) && b > a + rise) {
+        kImpact = k;
+        break;
+      }
+    }
+    if (kImpact == r.track.size())
+      return std::unexpected("drop_tower: the camera saw no rebound (is the seed in view? camera.view_* settings)");
+    double apexCam = -1e300, lowAfter = 1e300;
+    for (std::size_t k = kImpact + 1; k < r.track.size(); ++k) {
+      const double h = r.track[k].tracked;
+      if (!std::isfinite(h)) continue;
+      if (h > apexCam) {
+        apexCam = h;
+        r.apexTime = r.track[k].t;
+      }
+      lowAfter = std::min(lowAfter, h);
+    }
+    lowAfter = std::min(lowAfter, r.track[kImpact].tracked);
+    r.restInstrument = r.atRest && std::isfinite(r.track.back().tracked) ? r.track.back().tracked : lowAfter;
+    r.h2Instrument = std::max(0.0, apexCam - r.restInstrument);
+    r.eInstrument = std::sqrt(r.h2Instrument / h1);
+    result.instrument.values.push_back(r.eInstrument);
+    result.truth.values.push_back(r.eTruth);
+    result.extra["replicates"].push_back({{"e_instrument", r.eInstrument},
+                                          {"e_truth_velocity_ratio", r.eTruth},
+                                          {"e_from_H2_truth", r.eFromH2Truth},
+                                          {"H2_instrument_mm", r.h2Instrument * 1e3},
+                                          {"H2_truth_mm", r.h2Truth * 1e3},
+                                          {"rest_height_instrument_mm", r.restInstrument * 1e3},
+                                          {"rest_height_truth_mm", r.restTruth * 1e3},
+                                          {"impact_time_s", r.impactTime},
+                                          {"apex_time_camera_s", r.apexTime},
+                                          {"apex_time_truth_s", r.apexTimeTruth},
+                                          {"vz_before_m_s", r.vBefore},
+                                          {"vz_after_m_s", r.vAfter},
+                                          {"at_rest", r.atRest},
+                                          {"end_time_s", r.endTime},
+                                          {"frames", r.frames},
+                                          {"frames_seed_not_seen", r.framesMissed}});
+
+    if (rep == 0) {
+      std::ofstream csv(ctx.outDir / "trajectory.csv");
+      csv << "t_s,height_tracked_m,height_true_m\n";
+      for (const auto& row : r.track) csv << fmt::format("{:.6f},{:.6e},{:.6e}\n", row.t, row.tracked, row.truth);
+      result.files.push_back("trajectory.csv");
+      // The apex frame, annotated: the tracked trajectory, the rest line, the H2 and H1 marks.
+      if (apexImage) {
+        media::Image& img = *apexImage;
+        {
+          media::Overlay ov(img);
+          std::vector<media::Point> path;
+          for (const auto& tp : tracker.track()) path.push_back(toPoint(tp.pixel));
+          ov.polyline(path, media::LineStyle{{0.1, 0.3, 0.9, 1.0}, 1.5, {}});
+          auto level = [&](double z) { return cam.project(Vec3(0.0, 0.0, surface + z)).pixel.y(); };
+          const double wPx = static_cast<double>(img.width);
+          media::LineStyle restStyle{{0.2, 0.2, 0.2, 1.0}, 1.5, {6.0, 4.0}};
+          media::LineStyle h2Style{{0.85, 0.1, 0.1, 1.0}, 1.5, {6.0, 4.0}};
+          const double yRest = level(r.restInstrument), yApex = level(r.restInstrument + r.h2Instrument);
+          const double yH1 = level(h1);
+          ov.line({0.0, yRest}, {wPx, yRest}, restStyle);
+          ov.line({0.0, yApex}, {wPx, yApex}, h2Style);
+          if (yH1 >= 0.0) ov.line({0.0, yH1}, {wPx, yH1}, restStyle);
+          media::TextStyle ts;
+          ts.size = 13.0;
+          ts.halo = {1.0, 1.0, 1.0, 0.9};
+          ov.text({8.0, yApex - 20.0}, fmt::format("H2 = {:.2f} mm", r.h2Instrument * 1e3), ts);
+          if (yH1 >= 0.0) ov.text({8.0, yH1 + 4.0}, fmt::format("H1 = {:.0f} mm (release)", h1 * 1e3), ts);
+          std::vector<std::string> lines{fmt::format("apex t = {:.4f} s", r.apexTime), fmt::format("{:.0f} frames/s", fps),
+                                         fmt::format("e = sqrt(H2/H1) = {:.3f}", r.eInstrument),
+                                         fmt::format("truth e = {:.3f}", r.eTruth)};
+          media::TextStyle box = ts;
+          box.anchor = media::Anchor::TopRight;
+          ov.textBox({wPx - 8.0, 8.0}, lines, box);
+        }
+        if (auto ok = media::writePng(ctx.outDir / "drop_tower_apex.png", img); !ok)
+          return std::unexpected("drop_tower: png: " + ok.error());
+        result.files.push_back("drop_tower_apex.png");
+      }
+      film.finish(world.view(),
+                  fmt::format("H2 = {:.2f} mm, e = sqrt(H2/H1) = {:.3f}", r.h2Instrument * 1e3, r.eInstrument),
+                  result.files);
+    }
+  }
+
+  auto& x = result.extra;
+  x["video_frames"] = film.framesWritten();
+  x["time_step_s"] = *dt;
+  x["H1_m"] = h1;
+  x["bed"] = bedKind;
+  x["bed_surface_z_m"] = surface;
+  if (bed) x["frozen_bed"] = {{"box_size_m", boxSize}, {"layers", layers}, {"soil_particles", bed->bodies},
+                              {"spheres", bed->radii.size()}, {"settle_time_s", bed->settleTime}};
+  x["seed"] = {{"kind", seed->kind}, {"length_m", seed->length}, {"spheres", seed->variants.front().radii.size()},
+               {"min_radius_m", seed->minRadius}};
+  x["camera"] = {{"fps", fps}, {"width_px", camW}, {"height_px", camH}, {"view_height_m", viewH},
+                 {"pixel_size_m", pixelSize}, {"projection", p.text("camera.projection")},
+                 {"reference", p.text("camera.reference")}, {"phase_s", p.real("camera.phase_s")}};
+  x["sampling_theory"] = {{"frame_interval_s", 1.0 / fps},
+                          {"mean_apex_loss_m", cG / 24.0 / (fps * fps)},
+                          {"max_apex_loss_m", cG / 8.0 / (fps * fps)},
+                          {"note", "an apex at dt from the nearest frame is read g dt^2/2 low; for a random frame "
+                                   "phase the mean loss is g T^2/24 (T = 1/fps), at most g T^2/8"}};
+  x["materials"] = {{seed->material, materialJson(seedMat)}, {"soil", materialJson(soilMat)}};
+  x["interactions"] = {{seed->material + "-soil", interactionJson(seedSoil)}, {"soil-soil", interactionJson(soilSoil)}};
+  x["preset_values"] = {{"drop.box_size_m", boxSize}, {"drop.bed_layers", layers}};
+  Series h2i, h2t;
+  for (const auto& rr : x["replicates"]) {
+    h2i.values.push_back(rr["H2_instrument_mm"].get<double>());
+    h2t.values.push_back(rr["H2_truth_mm"].get<double>());
+  }
+  x["H2_mm"] = {{"instrument", {{"mean", h2i.mean()}, {"sd", h2i.sd()}}}, {"truth", {{"mean", h2t.mean()}, {"sd", h2t.sd()}}}};
+  return result;
 }
 
 }  // namespace dem::rigs

@@ -49,7 +49,7 @@ ParamSchema commonSchema() {
   s.choice("run.bed", "plane", {"plane", "frozen", "live"}, "soil bed: rigid plane, frozen particles, or live soil");
   s.choice("run.seed_kind", "sphere", {"soybean", "red_bean", "kidney_bean", "sphere"},
            "particle dropped/laid/rolled: a seed clump or a single sphere");
-  s.integer("run.threads", 0, 0, 256, "OpenMP threads (0 = all cores)");
+  s.integer("run.threads", 1, 0, 256, "OpenMP threads (0 = all cores); one rig run of a few seeds is fastest on 1");
   s.real("engine.time_step_s", 0.0, 0.0, 1e-3, "s", "time step; 0 = automatic from the Rayleigh step");
   s.real("engine.time_step_fraction", 0.2, 0.0, 1.0, "1", "automatic time step as a fraction of the Rayleigh step", true);
   s.boolean("video.enabled", true, "write an MP4 of the run");

@@ -1,14 +1,484 @@
-// TiltingBox (placeholder until its rig lands: it runs nothing and says so).
+// TiltingBox: the tilting soil box test of seed-soil static friction (rigs.md section 2).
+//
+// Kinematics. The box frame B has its origin on the pivot (the lower edge, x = -length/2 on the
+// bed surface z = 0) and turns about -y by the tilt angle theta(t), so that its +x end rises:
+// world = pivot + R(theta) (b - pivot_B), R = AngleAxis(-theta, y), omega = -theta' y. Every
+// box part is a wall whose WallState carries that pose, the velocity of its pose origin
+// (omega x R r) and omega, so contact relative velocities (and tangential springs) see the
+// moving surface exactly; gravity stays (0, 0, -g).
+//
+// Beds. A plane bed is the wall z_B = 0. A frozen particle bed is refused: the engine's fixed
+// bodies are never moved by the integrator and World::setBodyVelocity ignores fixed bodies
+// (engine/src/world.cpp), so bed spheres re-posed every step with setBodyPose would carry zero
+// velocity into the contact law; the tangential spring would then see the bed's motion as a
+// slip, which is unphysical. A rough bed as a triangle-mesh wall (which does carry a velocity) is
+// the correct route and is not built yet.
+//
+// Instrument. The inclinometer (tilt.inclinometer_resolution_deg) reads the box angle; a camera
+// fixed to the box samples the seeds' centres in the box frame at camera.fps, quantised to its
+// pixel (box length / camera.width); a seed has slipped once it has moved more than
+// tilt.threshold_m (SlipDetector). theta = the inclinometer at that frame, mu = tan theta.
+//
+// Truth (WorldSettings::recordContacts). For each seed, every step of the tilt: the ratio
+// |sum F_t| / sum F_n over its contacts with the bed; the truth angle is the exact box angle when
+// it first reaches mu_s of the pair (to 1e-4) (gross sliding on a plane); the angle at which the first
+// single contact reaches its limit is reported too. Slid or rolled: the contact-point slip
+// distance (integral of |v_c - v_wall(x_c)| tangential, weighted by the contacts' normal force)
+// against the centre's displacement relative to the box, at the detection: ratio > 0.5 = slid.
 #include "rigs/tilting_box.hpp"
 
+#include <btBulletCollisionCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <random>
+
+#include <fmt/format.h>
+
+#include "dem/world.hpp"
+#include "media/overlay.hpp"
+#include "media/png_io.hpp"
+#include "render/scene_renderer.hpp"
+#include "rig_film.hpp"
+#include "rigs/instruments.hpp"
 #include "rigs/rig_common.hpp"
 
 namespace dem::rigs {
 
-ParamSchema TiltingBox::schema() const { return rigBaseSchema(); }
+ParamSchema TiltingBox::schema() const {
+  ParamSchema s = rigBaseSchema();
+  s.optionalReal("tilt.rate_deg_s", 0.0, 90.0, "deg/s", "tilt rate (unset = preset: quick 2, paper 1)", true);
+  s.optionalReal("tilt.start_deg", 0.0, 80.0, "deg", "box angle while the seeds settle and when the tilt starts "
+                 "(unset = preset: quick 15, paper 0; must be below the slip angle)");
+  s.real("tilt.max_deg", 60.0, 0.0, 89.0, "deg", "the tilt stops here if no seed has slipped", true);
+  s.integer("tilt.seeds", 5, 1, 100, "seeds laid on the bed");
+  s.real("tilt.threshold_m", 1e-3, 0.0, 0.1, "m", "slip threshold: displacement relative to the box", true);
+  s.real("tilt.inclinometer_resolution_deg", 0.1, 0.0, 10.0, "deg", "inclinometer resolution");
+  s.real("tilt.settle_s", 0.15, 0.0, 10.0, "s", "minimum settling time before the tilt");
+  s.optionalReal("tilt.box_length_m", 0.0, 2.0, "m", "box length along the tilt direction (unset = preset: "
+                 "quick 0.08, paper 0.2)", true);
+  s.optionalReal("tilt.box_width_m", 0.0, 2.0, "m", "box width along the tilt axis (unset = preset: quick 0.08, "
+                 "paper 0.15)", true);
+  s.choice("tilt.check_body", "none", {"none", "flat_clump"},
+           "none: the run.seed_kind seed; flat_clump: a flat square of 4 touching spheres of diameter "
+           "seed.diameter_m and the seed kind's material (rolling locked out by its shape)");
+  s.real("camera.fps", 50.0, 0.1, 1e5, "1/s", "frame rate of the box camera (slip detector)", true);
+  s.integer("camera.width", 640, 16, 16384, "box camera pixels across the box length (pixel size = length / width)");
+  s.setDefault("video.slowmo", 0.25);  // a time-lapse: the tilt is slow
+  s.setDefault("video.width", 640);
+  s.setDefault("video.height", 480);
+  return s;
+}
 
-std::expected<RigResult, std::string> TiltingBox::run(RunContext&) {
-  return std::unexpected(std::string("rig 'tilting_box' is not implemented yet"));
+namespace {
+
+constexpr double cDeg = std::numbers::pi / 180.0;
+/// A force ratio F_t / (mu F_n) at least this is at the friction limit (round-off margin).
+constexpr double cLimit = 1.0 - 1e-4;
+
+nlohmann::json materialJson(const Material& m) {
+  return {{"density_kg_m3", m.density}, {"shear_modulus_Pa", m.shearModulus}, {"poisson", m.poisson}};
+}
+nlohmann::json interactionJson(const InteractionParams& p) {
+  return {{"restitution", p.restitution}, {"static_friction", p.staticFriction},
+          {"rolling_friction", p.rollingFriction}, {"jkr_surface_energy_J_m2", p.surfaceEnergy}};
+}
+
+/// The box's rigid motion: angle theta(t) (rad) about -y through the pivot.
+struct BoxMotion {
+  Vec3 pivot = Vec3::Zero();  ///< world position of the pivot (unit: m)
+  double theta0 = 0.0;        ///< start angle (unit: rad)
+  double rate = 0.0;          ///< (unit: rad/s)
+  double tStart = 1e300;      ///< time the tilt starts (unit: s)
+  double angle(double t) const { return t <= tStart ? theta0 : theta0 + rate * (t - tStart); }
+  double angularRate(double t) const { return t <= tStart ? 0.0 : rate; }
+  Mat3 rotation(double t) const { return Eigen::AngleAxisd(-angle(t), Vec3::UnitY()).toRotationMatrix(); }
+  /// Box frame (origin at the pivot) -> world.
+  Pose boxPose(double t) const {
+    Pose p = Pose::Identity();
+    p.linear() = rotation(t);
+    p.translation() = pivot;
+    return p;
+  }
+  /// State of a wall whose pose in the box frame is `local`.
+  WallState wall(const Pose& local, double t) const {
+    WallState s;
+    s.pose = boxPose(t) * local;
+    s.angularVelocity = -angularRate(t) * Vec3::UnitY();
+    s.velocity = s.angularVelocity.cross(s.pose.translation() - pivot);
+    return s;
+  }
+  Vec3 toBox(const Vec3& x, double t) const { return rotation(t).transpose() * (x - pivot); }
+};
+
+/// Per-seed bookkeeping of the truth.
+struct SeedTruth {
+  double gross = std::nan("");         ///< box angle when |sum Ft| / sum Fn first reached the limit (deg)
+  double firstContact = std::nan("");  ///< box angle when one contact first reached it (deg)
+  double slipDistance = 0.0;           ///< contact-point slip distance (m)
+  double maxRatio = 0.0;               ///< largest |sum Ft| / (mu sum Fn) seen
+};
+
+}  // namespace
+
+std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
+  const auto& p = ctx.params;
+  const std::string preset = p.text("run.preset");
+  const bool paper = preset == "paper";
+  const std::string bedKind = p.text("run.bed");
+  if (bedKind != "plane")
+    return std::unexpected(fmt::format(
+        "tilting_box: run.bed = {} is not supported: the engine's fixed particles cannot carry a velocity "
+        "(World::setBodyVelocity ignores fixed bodies), so a particle bed cannot move with the box physically; "
+        "use run.bed = plane",
+        bedKind));
+  const double rateDeg = p.optionalReal("tilt.rate_deg_s").value_or(paper ? 1.0 : 2.0);
+  const double boxL = p.optionalReal("tilt.box_length_m").value_or(paper ? 0.2 : 0.08);
+  const double boxW = p.optionalReal("tilt.box_width_m").value_or(paper ? 0.15 : 0.08);
+  const double startDeg = p.optionalReal("tilt.start_deg").value_or(paper ? 0.0 : 15.0), maxDeg = p.real("tilt.max_deg");
+  if (startDeg >= maxDeg)
+    return std::unexpected(fmt::format("tilt.start_deg = {} must be below tilt.max_deg = {}", startDeg, maxDeg));
+  const int nSeeds = static_cast<int>(p.integer("tilt.seeds"));
+  const int reps = static_cast<int>(p.integer("run.reps"));
+  const double fps = p.real("camera.fps");
+  const double pixel = boxL / static_cast<double>(p.integer("camera.width"));
+  const bool flatClump = p.text("tilt.check_body") == "flat_clump";
+
+  auto seed = seedModel(p, ctx.dataDir);
+  if (!seed) return std::unexpected(seed.error());
+  if (flatClump) {
+    const double r = 0.5 * p.real("seed.diameter_m");
+    seed->variants = {ClumpTemplate{"flat_clump", {Vec3(-r, -r, 0), Vec3(r, -r, 0), Vec3(-r, r, 0), Vec3(r, r, 0)},
+                                    {r, r, r, r}}};
+    seed->minRadius = r;
+    seed->length = 4 * r;
+  }
+  auto db = loadMaterials(p, {seed->material, "soil"}, {});
+  if (!db) return std::unexpected(db.error());
+  const Material seedMat = *db->material(seed->material);
+  const Material soilMat = *db->material("soil");
+  const InteractionParams seedSoil = *db->interaction(seed->material, "soil");
+  const double mu = seedSoil.staticFriction;
+  auto dt = chooseTimeStep(p, {seedMat, soilMat}, seed->minRadius, 0.4);
+  if (!dt) return std::unexpected(dt.error());
+
+  // Seed layout in the box frame: a grid centred on the box, spacing 1.6 seed lengths.
+  const double spacing = 1.6 * seed->length;
+  const int cols = std::max(1, std::min(nSeeds, static_cast<int>(std::floor((boxW - spacing) / spacing)) + 1));
+  const int rows = (nSeeds + cols - 1) / cols;
+  if (rows * spacing > 0.8 * boxL)
+    return std::unexpected(fmt::format("tilt.seeds = {} seeds of {:.1f} mm do not fit on a {:.0f} x {:.0f} mm box; "
+                                       "enlarge tilt.box_length_m / tilt.box_width_m",
+                                       nSeeds, seed->length * 1e3, boxL * 1e3, boxW * 1e3));
+  const double tiltTime = (maxDeg - startDeg) / rateDeg;
+  if (paper)
+    ctx.progress->note(fmt::format("tilting_box paper preset: {} replicate(s), up to {:.0f} s of tilt at {} deg/s, "
+                                   "dt = {:.3g} s (about {:.1f} M steps each)",
+                                   reps, tiltTime, rateDeg, *dt, tiltTime / *dt / 1e6));
+
+  RigResult result;
+  result.rig = "tilting_box";
+  result.quantity = "static_friction";
+  result.unit = "1";
+  result.preset = preset;
+  RigFilm film(ctx, "tilting_box");
+  Series thetaInst, thetaTruth;
+
+  for (int rep = 0; rep < reps; ++rep) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(p.integer("run.random_seed") + rep));
+    WorldSettings ws = worldSettings(p);
+    ws.timeStep = *dt;
+    ws.recordContacts = true;
+    World world(ws);
+    if (auto ok = world.setTimeStep(*dt); !ok) return std::unexpected("engine.time_step_s: " + ok.error());
+    auto ids = registerMaterials(world, *db, {seed->material, "soil"});
+
+    BoxMotion box;
+    box.pivot = Vec3(-0.5 * boxL, 0.0, 0.0);
+    box.theta0 = startDeg * cDeg;
+    box.rate = rateDeg * cDeg;
+    // The bed (plane z_B = 0 through the pivot) and four side walls, all moving with the box.
+    struct Part {
+      Pose local;
+      WallIndex index;
+    };
+    std::vector<Part> parts;
+    {
+      WallDef bedWall;
+      bedWall.shape = std::make_shared<btStaticPlaneShape>(btVector3(0, 0, 1), 0.0);
+      bedWall.material = ids["soil"];
+      bedWall.name = "bed";
+      bedWall.pose = box.wall(Pose::Identity(), 0.0).pose;
+      parts.push_back({Pose::Identity(), world.addWall(std::move(bedWall))});
+      const double wallH = 0.02, wallT = 0.003;
+      const Vec3 centre(0.5 * boxL, 0.0, 0.0);  // box centre in the box frame
+      const std::array<std::pair<Vec3, Vec3>, 4> sides = {{
+          {centre + Vec3(-0.5 * boxL - 0.5 * wallT, 0, 0.5 * wallH), Vec3(0.5 * wallT, 0.5 * boxW + wallT, 0.5 * wallH)},
+          {centre + Vec3(0.5 * boxL + 0.5 * wallT, 0, 0.5 * wallH), Vec3(0.5 * wallT, 0.5 * boxW + wallT, 0.5 * wallH)},
+          {centre + Vec3(0, -0.5 * boxW - 0.5 * wallT, 0.5 * wallH), Vec3(0.5 * boxL, 0.5 * wallT, 0.5 * wallH)},
+          {centre + Vec3(0, 0.5 * boxW + 0.5 * wallT, 0.5 * wallH), Vec3(0.5 * boxL, 0.5 * wallT, 0.5 * wallH)},
+      }};
+      for (const auto& [c, half] : sides) {
+        WallDef w;
+        w.shape = std::make_shared<btBoxShape>(btVector3(half.x(), half.y(), half.z()));
+        Pose local = Pose::Identity();
+        local.translation() = c;
+        w.pose = box.wall(local, 0.0).pose;
+        w.material = ids["soil"];
+        w.name = "box_wall";
+        parts.push_back({local, world.addWall(std::move(w))});
+      }
+    }
+    const WallIndex bedIndex = parts.front().index;
+
+    // Seeds laid flat (template z = thickness axis along the box normal), yaw random or fixed,
+    // lowest point 0.1 mm above the bed.
+    std::vector<BodyIndex> seeds;
+    std::uniform_real_distribution<double> yawDist(0.0, 2.0 * std::numbers::pi);
+    const Vec3 boxCentre(0.5 * boxL, 0.0, 0.0);
+    for (int i = 0; i < nSeeds; ++i) {
+      const int row = i / cols, col = i % cols;
+      const int inRow = std::min(cols, nSeeds - row * cols);
+      const double yB = (col - 0.5 * (inRow - 1)) * spacing;
+      const double xB = boxCentre.x() + (row - 0.5 * (rows - 1)) * spacing;
+      const ClumpTemplate& tpl = seed->variants[static_cast<std::size_t>(rng() % seed->variants.size())];
+      const double yaw = p.text("seed.orientation") == "random" ? yawDist(rng) : 0.0;
+      const Mat3 qB = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+      double lowest = 1e300;
+      for (std::size_t k = 0; k < tpl.centres.size(); ++k) lowest = std::min(lowest, (qB * tpl.centres[k]).z() - tpl.radii[k]);
+      Pose local = Pose::Identity();
+      local.linear() = qB;
+      local.translation() = Vec3(xB, yB, 1e-4 - lowest);
+      seeds.push_back(world.addClump(tpl, ids[seed->material], box.boxPose(0.0) * local));
+    }
+
+    // Settle at the start angle.
+    {
+      const double tMin = p.real("tilt.settle_s");
+      ctx.progress->start(fmt::format("tilting_box rep {}/{}: settling", rep + 1, reps), tMin);
+      while (true) {
+        if (ctx.stopRequested()) throw Interrupted{};
+        if (auto ok = world.advance(0.01); !ok) return std::unexpected("engine: " + ok.error().message);
+        double vmax = 0.0;
+        auto v = world.view();
+        for (BodyIndex b : seeds) vmax = std::max(vmax, v.bodies.velocity[static_cast<std::size_t>(b)].norm());
+        ctx.progress->update(world.time(), world.stepCount());
+        if (world.time() >= tMin && vmax < 1e-3) break;
+        if (world.time() > tMin + 2.0)
+          return std::unexpected(fmt::format("tilting_box: the seeds did not settle at tilt.start_deg = {} deg within "
+                                             "{:.1f} s (a seed still moves at {:.3g} m/s: start below the slip angle)",
+                                             startDeg, world.time(), vmax));
+      }
+      ctx.progress->finish();
+    }
+    box.tStart = world.time();
+    for (const auto& part : parts) {
+      const Pose local = part.local;
+      world.setWallMotion(part.index, [box, local](double t) { return box.wall(local, t); });
+    }
+
+    // The tilt.
+    std::vector<Vec3> startB;
+    {
+      auto v = world.view();
+      for (BodyIndex b : seeds) startB.push_back(box.toBox(v.bodies.position[static_cast<std::size_t>(b)], world.time()));
+    }
+    SlipDetector detector(p.real("tilt.threshold_m"), pixel);
+    detector.reset(startB);
+    Inclinometer incl{p.real("tilt.inclinometer_resolution_deg")};
+    std::vector<SeedTruth> truth(seeds.size());
+    std::vector<int> seedOfBody(world.bodyCount(), -1);
+    for (std::size_t i = 0; i < seeds.size(); ++i) seedOfBody[static_cast<std::size_t>(seeds[i])] = static_cast<int>(i);
+    double nextFrame = world.time();
+    int slipped = -1;
+    double thetaSlipTrue = std::nan(""), thetaSlipRead = std::nan(""), tSlip = std::nan("");
+    std::vector<double> dispAtSlip(seeds.size(), 0.0);
+    std::vector<std::vector<double>> csvRows;
+    if (rep == 0) {
+      film.begin(world.view(), box.boxPose(world.time()) * boxCentre, 0.6 * boxL);
+      film.style().showWalls = true;
+      film.style().wallOpacity = 0.35;
+    }
+    // The box-fixed film camera: an oblique view defined in the box frame.
+    const render::Camera filmCamB = [&] {
+      render::Camera c = render::Camera::orbitView(boxCentre, 1.6 * boxL, 20.0, 35.0, 35.0, film.camera().width,
+                                                   film.camera().height);
+      return c;
+    }();
+    auto cameraAt = [&](double t) {
+      render::Camera c = filmCamB;
+      const Pose bp = box.boxPose(t);
+      c.position = bp * filmCamB.position;
+      c.target = bp * filmCamB.target;
+      c.up = bp.linear() * filmCamB.up;
+      return c;
+    };
+    ctx.progress->start(fmt::format("tilting_box rep {}/{}: tilting at {} deg/s", rep + 1, reps, rateDeg), tiltTime);
+    const double tEnd = box.tStart + tiltTime;
+    while (world.time() < tEnd) {
+      if (ctx.stopRequested()) throw Interrupted{};
+      if (auto ok = world.step(); !ok) return std::unexpected("engine: " + ok.error().message);
+      const double t = world.time();
+      const double angleDeg = box.angle(t) / cDeg;
+      const auto v = world.view();
+      // Truth from the contact forces.
+      std::vector<Vec3> ft(seeds.size(), Vec3::Zero());
+      std::vector<double> fn(seeds.size(), 0.0), slipRate(seeds.size(), 0.0);
+      std::vector<bool> anyAtLimit(seeds.size(), false);
+      const WallState bedState = world.wallState(bedIndex);
+      for (const auto& c : world.contacts()) {
+        if (c.wall != bedIndex || c.bodyA < 0) continue;
+        const int si = seedOfBody[static_cast<std::size_t>(c.bodyA)];
+        if (si < 0) continue;
+        const auto k = static_cast<std::size_t>(si);
+        ft[k] += c.tangentialForce;
+        fn[k] += c.normalForce;
+        if (c.normalForce > 0 && c.tangentialForce.norm() >= cLimit * mu * c.normalForce) anyAtLimit[k] = true;
+        const auto bi = static_cast<std::size_t>(c.bodyA);
+        const Vec3 vc = v.bodies.velocity[bi] + v.bodies.angularVelocity[bi].cross(c.point - v.bodies.position[bi]);
+        const Vec3 vw = bedState.velocity + bedState.angularVelocity.cross(c.point - bedState.pose.translation());
+        Vec3 rel = vc - vw;
+        rel -= rel.dot(c.normal) * c.normal;
+        slipRate[k] += std::max(0.0, c.normalForce) * rel.norm();
+      }
+      for (std::size_t k = 0; k < seeds.size(); ++k) {
+        if (fn[k] <= 0.0) continue;
+        truth[k].slipDistance += slipRate[k] / fn[k] * *dt;
+        const double ratio = ft[k].norm() / (mu * fn[k]);
+        truth[k].maxRatio = std::max(truth[k].maxRatio, ratio);
+        if (std::isnan(truth[k].gross) && ratio >= cLimit) truth[k].gross = angleDeg;
+        if (std::isnan(truth[k].firstContact) && anyAtLimit[k]) truth[k].firstContact = angleDeg;
+      }
+      // The box camera and the inclinometer.
+      if (t + 1e-12 >= nextFrame) {
+        nextFrame += 1.0 / fps;
+        std::vector<Vec3> nowB;
+        for (BodyIndex b : seeds) nowB.push_back(box.toBox(v.bodies.position[static_cast<std::size_t>(b)], t));
+        const int s = detector.update(nowB);
+        if (rep == 0) {
+          std::vector<double> row{t - box.tStart, angleDeg, incl.read(angleDeg)};
+          for (std::size_t k = 0; k < seeds.size(); ++k) row.push_back((nowB[k] - startB[k]).norm());
+          csvRows.push_back(std::move(row));
+        }
+        if (s >= 0 && slipped < 0) {
+          slipped = s;
+          tSlip = t;
+          thetaSlipTrue = angleDeg;
+          thetaSlipRead = incl.read(angleDeg);
+          for (std::size_t k = 0; k < seeds.size(); ++k) dispAtSlip[k] = (nowB[k] - startB[k]).norm();
+        }
+      }
+      if (rep == 0) {
+        film.camera() = cameraAt(t);
+        film.frame(v, fmt::format("{:.2f} deg", angleDeg));
+      }
+      ctx.progress->update(t - box.tStart, world.stepCount());
+      if (slipped >= 0) break;  // the lab stops the tilt when a seed slips
+    }
+    ctx.progress->finish();
+    if (slipped < 0)
+      return std::unexpected(fmt::format("tilting_box: no seed slipped up to tilt.max_deg = {} deg (largest force "
+                                         "ratio F_t / (mu F_n) seen: {:.3f})",
+                                         maxDeg, truth.front().maxRatio));
+    const auto& st = truth[static_cast<std::size_t>(slipped)];
+    const double disp = dispAtSlip[static_cast<std::size_t>(slipped)];
+    const double slipRatio = disp > 0 ? st.slipDistance / disp : 0.0;
+    const std::string mode = slipRatio > 0.5 ? "slid" : "rolled";
+    // The truth angle: the earliest gross friction limit among the seeds (NaN if none reached it,
+    // i.e. the seed rolled away below the limit).
+    double truthAngle = std::nan("");
+    for (const auto& tr : truth)
+      if (!std::isnan(tr.gross) && (std::isnan(truthAngle) || tr.gross < truthAngle)) truthAngle = tr.gross;
+    thetaInst.values.push_back(thetaSlipRead);
+    thetaTruth.values.push_back(truthAngle);
+    result.instrument.values.push_back(std::tan(thetaSlipRead * cDeg));
+    result.truth.values.push_back(std::tan(truthAngle * cDeg));
+    nlohmann::json seedsJson = nlohmann::json::array();
+    for (std::size_t k = 0; k < seeds.size(); ++k)
+      seedsJson.push_back({{"friction_limit_angle_deg", truth[k].gross},
+                           {"first_contact_at_limit_deg", truth[k].firstContact},
+                           {"max_force_ratio", truth[k].maxRatio},
+                           {"displacement_at_detection_mm", dispAtSlip[k] * 1e3},
+                           {"contact_slip_mm", truth[k].slipDistance * 1e3}});
+    result.extra["replicates"].push_back({{"theta_instrument_deg", thetaSlipRead},
+                                          {"theta_box_at_detection_deg", thetaSlipTrue},
+                                          {"theta_truth_deg", truthAngle},
+                                          {"mu_instrument", std::tan(thetaSlipRead * cDeg)},
+                                          {"mu_truth", std::tan(truthAngle * cDeg)},
+                                          {"slipped_seed", slipped},
+                                          {"mode", mode},
+                                          {"slip_to_displacement_ratio", slipRatio},
+                                          {"detection_time_after_tilt_start_s", tSlip - box.tStart},
+                                          {"seeds", seedsJson}});
+
+    if (rep == 0) {
+      std::ofstream csv(ctx.outDir / "tilt.csv");
+      csv << "t_s,angle_true_deg,angle_inclinometer_deg";
+      for (std::size_t k = 0; k < seeds.size(); ++k) csv << ",disp_seed" << k << "_m";
+      csv << "\n";
+      for (const auto& row : csvRows) {
+        for (std::size_t k = 0; k < row.size(); ++k) csv << (k ? "," : "") << fmt::format("{:.6g}", row[k]);
+        csv << "\n";
+      }
+      result.files.push_back("tilt.csv");
+      // The box camera at the slip, annotated.
+      auto renderer = render::SceneRenderer::create();
+      if (!renderer) return std::unexpected("tilting_box: renderer: " + renderer.error());
+      render::Camera cam = cameraAt(world.time());
+      cam.width = 960;
+      cam.height = 720;
+      render::RenderStyle style;
+      style.background = {0.96, 0.96, 0.94, 1.0};
+      style.wallOpacity = 0.35;
+      style.planeExtent = 0.6 * boxL;
+      auto img = renderer->render(world.view(), cam, style);
+      if (!img) return std::unexpected("tilting_box: renderer: " + img.error());
+      {
+        media::Overlay ov(*img);
+        const auto b = static_cast<std::size_t>(seeds[static_cast<std::size_t>(slipped)]);
+        const Vec3 xs = world.view().bodies.position[b];
+        const auto px = cam.project(xs).pixel;
+        ov.circle({px.x(), px.y()}, 28.0, {0, 0, 0, 0}, {0.9, 0.1, 0.1, 1.0}, 3.0);
+        media::TextStyle ts;
+        ts.size = 20.0;
+        std::vector<std::string> lines{
+            fmt::format("seed {} slipped ({}) after {:.2f} mm", slipped, mode, disp * 1e3),
+            fmt::format("inclinometer: theta = {:.1f} deg, mu = tan(theta) = {:.3f}", thetaSlipRead,
+                        std::tan(thetaSlipRead * cDeg)),
+            fmt::format("truth: friction limit at {:.2f} deg (mu_s = {:.3f})", truthAngle, mu)};
+        ov.textBox({12.0, 12.0}, lines, ts);
+      }
+      if (auto ok = media::writePng(ctx.outDir / "tilting_box_slip.png", *img); !ok)
+        return std::unexpected("tilting_box: png: " + ok.error());
+      result.files.push_back("tilting_box_slip.png");
+      film.finish(world.view(), fmt::format("theta = {:.1f} deg, mu = {:.3f}", thetaSlipRead, std::tan(thetaSlipRead * cDeg)),
+                  result.files);
+    }
+  }
+
+  auto& x = result.extra;
+  x["theta_deg"] = {{"instrument", {{"values", thetaInst.values}, {"mean", thetaInst.mean()}, {"sd", thetaInst.sd()}}},
+                    {"truth", {{"values", thetaTruth.values}, {"mean", thetaTruth.mean()}, {"sd", thetaTruth.sd()}}}};
+  x["video_frames"] = film.framesWritten();
+  x["time_step_s"] = *dt;
+  x["bed"] = bedKind;
+  x["seed"] = {{"kind", seed->kind}, {"check_body", p.text("tilt.check_body")}, {"length_m", seed->length},
+               {"spheres", seed->variants.front().radii.size()}};
+  x["camera"] = {{"fps", fps}, {"pixel_size_m", pixel}};
+  x["materials"] = {{seed->material, materialJson(seedMat)}, {"soil", materialJson(soilMat)}};
+  x["interactions"] = {{seed->material + "-soil", interactionJson(seedSoil)}};
+  x["preset_values"] = {{"tilt.rate_deg_s", rateDeg}, {"tilt.start_deg", startDeg}, {"tilt.box_length_m", boxL},
+                        {"tilt.box_width_m", boxW}};
+  x["detection_theory"] = {
+      {"note", "after gross slip at theta_s a sliding seed accelerates as g (cos + mu sin) theta' t, so it covers the "
+               "threshold s after t = (6 s / (g (cos + mu sin) theta'))^(1/3): the reading lags by theta' t"},
+      {"expected_lag_deg",
+       rateDeg * std::cbrt(6.0 * p.real("tilt.threshold_m") /
+                           (9.81 * (std::cos(std::atan(mu)) + mu * std::sin(std::atan(mu))) * rateDeg * cDeg))}};
+  return result;
 }
 
 }  // namespace dem::rigs

@@ -1,0 +1,137 @@
+// TiltingBox against closed forms. A block on a plane with Coulomb friction mu slides at
+// tan(theta) = mu. Once it slides, a = g (sin - mu cos) grows as g (cos + mu sin) theta' t, so the
+// box camera sees it cover the slip threshold s after t = (6 s / (g (cos + mu sin) theta'))^(1/3)
+// (the instrument's lag). A sphere with no rolling resistance rolls at once: a = 5/7 g sin(theta'
+// t), so it covers s after t = (42 s / (5 g theta'))^(1/3), and it rolls (no slip at the contact).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "rigs/params.hpp"
+#include "rigs/progress.hpp"
+#include "rigs/tilting_box.hpp"
+
+using namespace dem::rigs;
+
+namespace {
+
+std::filesystem::path tempDir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("seedlab_tilting_box_test_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+std::expected<RigResult, std::string> runTilt(nlohmann::json overrides, const std::string& name) {
+  TiltingBox rig;
+  overrides["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
+  overrides["video.enabled"] = false;
+  overrides["run.threads"] = 1;
+  auto params = resolveParams(rig.schema(), overrides, "test");
+  if (!params) return std::unexpected(params.error());
+  Progress progress = Progress::silent();
+  RunContext ctx;
+  ctx.params = *params;
+  ctx.outDir = tempDir(name);
+  ctx.dataDir = SEEDLAB_SOURCE_DIR "/data";
+  ctx.progress = &progress;
+  return rig.run(ctx);
+}
+
+constexpr double cG = 9.81, cDeg = std::numbers::pi / 180.0;
+constexpr double cMu = 0.5, cThreshold = 1e-3;
+
+nlohmann::json flatClump(double rateDeg) {
+  return {{"run.seed_kind", "sphere"},
+          {"tilt.check_body", "flat_clump"},
+          {"tilt.seeds", 1},
+          {"tilt.start_deg", 24.0},  // settle below the slip angle, tilt slowly through it
+          {"tilt.rate_deg_s", rateDeg},
+          {"interaction.sphere-soil.static_friction", cMu},
+          {"interaction.sphere-soil.rolling_friction", 0.0}};
+}
+
+/// Lag of the camera's 1 mm reading behind the onset of sliding (deg).
+double slideLagDeg(double rateDeg) {
+  const double th = std::atan(cMu), w = rateDeg * cDeg;
+  return rateDeg * std::cbrt(6.0 * cThreshold / (cG * (std::cos(th) + cMu * std::sin(th)) * w));
+}
+
+}  // namespace
+
+TEST_CASE("tilting box: a flat clump with mu = 0.5 on a plane slips at atan(0.5) = 26.6 +/- 0.7 deg",
+          "[rig][tilting_box]") {
+  const double rate = 1.0;
+  auto r = runTilt(flatClump(rate), "clump");
+  REQUIRE(r);
+  const auto& rep = r->extra["replicates"][0];
+  const double thetaInst = rep["theta_instrument_deg"].get<double>();
+  const double thetaTruth = rep["theta_truth_deg"].get<double>();
+  const double expected = std::atan(cMu) / cDeg;
+  INFO("instrument " << thetaInst << " deg, truth (friction limit) " << thetaTruth << " deg, expected " << expected);
+  CHECK(std::abs(thetaInst - expected) <= 0.7);
+  CHECK(std::abs(thetaTruth - expected) <= 0.1);
+  CHECK(rep["mode"] == "slid");
+  CHECK(std::abs(r->instrument.values[0] - cMu) <= std::tan((expected + 0.7) * cDeg) - cMu);
+  // The instrument lags the truth by the time the sliding clump takes to cover 1 mm (plus at most
+  // one camera frame and the inclinometer's half resolution).
+  const double lag = slideLagDeg(rate);
+  CHECK(std::abs((thetaInst - thetaTruth) - lag) <= rate / 50.0 + 0.05 + 0.05);
+  WARN("tilting box flat clump, 1 deg/s: theta instrument = " << thetaInst << " deg (mu = " << r->instrument.values[0]
+                                                              << "), truth = " << thetaTruth << " deg, predicted lag "
+                                                              << lag << " deg");
+  CHECK(std::filesystem::exists(std::filesystem::temp_directory_path() / "seedlab_tilting_box_test_clump" / "tilt.csv"));
+}
+
+TEST_CASE("tilting box: the friction-limit angle does not depend on the tilt rate; the reading's lag does, as "
+          "predicted",
+          "[rig][tilting_box]") {
+  auto slow = runTilt(flatClump(1.0), "rate1");
+  auto fast = runTilt(flatClump(4.0), "rate4");
+  REQUIRE(slow);
+  REQUIRE(fast);
+  const auto& a = slow->extra["replicates"][0];
+  const auto& b = fast->extra["replicates"][0];
+  const double truthSlow = a["theta_truth_deg"].get<double>(), truthFast = b["theta_truth_deg"].get<double>();
+  const double instSlow = a["theta_instrument_deg"].get<double>(), instFast = b["theta_instrument_deg"].get<double>();
+  INFO("truth " << truthSlow << " / " << truthFast << " deg, instrument " << instSlow << " / " << instFast << " deg");
+  CHECK(std::abs(truthSlow - truthFast) <= 0.1);
+  const double lagDiff = slideLagDeg(4.0) - slideLagDeg(1.0);
+  CHECK(std::abs((instFast - instSlow) - lagDiff) <= 4.0 / 50.0 + 0.15);
+  WARN("tilting box rate check: truth " << truthSlow << " (1 deg/s) vs " << truthFast << " (4 deg/s); instrument "
+                                        << instSlow << " vs " << instFast << " (predicted lag difference " << lagDiff
+                                        << " deg)");
+}
+
+TEST_CASE("tilting box: a sphere with no rolling resistance rolls at once, and is reported as rolling",
+          "[rig][tilting_box]") {
+  const double rate = 1.0;
+  auto r = runTilt({{"run.seed_kind", "sphere"},
+                    {"tilt.seeds", 1},
+                    {"tilt.rate_deg_s", rate},
+                    {"tilt.start_deg", 0.0},
+                    {"engine.rolling_model", "none"},
+                    {"interaction.sphere-soil.static_friction", cMu},
+                    {"interaction.sphere-soil.rolling_friction", 0.0}},
+                   "sphere");
+  REQUIRE(r);
+  const auto& rep = r->extra["replicates"][0];
+  CHECK(rep["mode"] == "rolled");
+  const double thetaInst = rep["theta_instrument_deg"].get<double>();
+  // Rolling from theta = 0: s = 5/7 g theta' t^3 / 6 reaches the threshold at
+  const double tRoll = std::cbrt(42.0 * cThreshold / (5.0 * cG * rate * cDeg));
+  const double expected = rate * tRoll;
+  INFO("instrument " << thetaInst << " deg, rolling prediction " << expected << " deg");
+  CHECK(std::abs(thetaInst - expected) <= rate / 50.0 + 0.1);
+  CHECK(std::isnan(rep["theta_truth_deg"].is_number() ? rep["theta_truth_deg"].get<double>() : std::nan("")));
+  WARN("tilting box sphere: read at " << thetaInst << " deg, rolling prediction " << expected << " deg, mode "
+                                      << rep["mode"] << ", slip/displacement " << rep["slip_to_displacement_ratio"]);
+}
+
+TEST_CASE("tilting box: a particle bed is refused with the reason", "[rig][tilting_box]") {
+  auto r = runTilt({{"run.bed", "frozen"}}, "frozen");
+  REQUIRE_FALSE(r);
+  CHECK(r.error().find("plane") != std::string::npos);
+}
