@@ -1,0 +1,133 @@
+// DirectShearBox on a tiny sample (20 mm x 10 mm, about 200 particles) sheared fast (0.1 m/s, 2 mm):
+// the simulation cases are [.slow] (minutes each on this machine); the servo
+// holds each normal load; a cohesionless assembly has a Mohr-Coulomb intercept indistinguishable
+// from zero (Coulomb friction alone gives tau proportional to sigma); cohesion (JKR + bonds)
+// lifts the intercept; halving the shear speed leaves the peak nearly unchanged (quasi-static).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "rigs/direct_shear_box.hpp"
+#include "rigs/params.hpp"
+#include "rigs/progress.hpp"
+
+using namespace dem::rigs;
+
+namespace {
+
+std::filesystem::path tempDir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("seedlab_shear_test_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+nlohmann::json tinySample() {
+  return {{"shear.diameter_m", 0.02},     {"shear.height_m", 0.01},
+          {"shear.speed_m_s", 0.1},       {"shear.displacement_m", 0.002},
+          {"shear.settle_max_s", 0.08},   {"shear.consolidation_max_s", 0.1},
+          {"shear.load_cell_interval_m", 0.05e-3}, {"engine.time_step_fraction", 0.35}};
+}
+
+std::expected<RigResult, std::string> runShear(nlohmann::json overrides, const std::string& name) {
+  DirectShearBox rig;
+  overrides["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
+  overrides["video.enabled"] = false;
+  overrides["run.threads"] = 1;
+  auto params = resolveParams(rig.schema(), overrides, "test");
+  if (!params) return std::unexpected(params.error());
+  Progress progress = std::getenv("SEEDLAB_TEST_VERBOSE") ? Progress(stderr, false) : Progress::silent();
+  RunContext ctx;
+  ctx.params = *params;
+  ctx.outDir = tempDir(name);
+  ctx.dataDir = SEEDLAB_SOURCE_DIR "/data";
+  ctx.progress = &progress;
+  return rig.run(ctx);
+}
+
+}  // namespace
+
+TEST_CASE("Mohr-Coulomb fit recovers a known line and its interval", "[rig][shear]") {
+  // tau = 5 + 0.6 sigma exactly: c = 5, phi = atan 0.6, zero-width interval.
+  auto f = fitMohrCoulomb({50, 100, 150, 200}, {35, 65, 95, 125});
+  REQUIRE(f);
+  CHECK(f->cohesion == Approx(5.0).margin(1e-9));
+  CHECK(f->frictionAngleDeg == Approx(std::atan(0.6) * 180 / M_PI));
+  REQUIRE(f->cohesionHalfWidth);
+  CHECK(*f->cohesionHalfWidth == Approx(0.0).margin(1e-9));
+  // Scatter +-1 about the line: the textbook interval t(0.975, 2) * se = 4.303 * se.
+  auto g = fitMohrCoulomb({50, 100, 150, 200}, {36, 64, 94, 126});
+  REQUIRE(g);
+  double sxx = 12500, sse = 0;
+  for (auto [s, t] : {std::pair{50., 36.}, {100., 64.}, {150., 94.}, {200., 126.}}) {
+    double e = t - (g->cohesion + g->slope * s);
+    sse += e * e;
+  }
+  double se = std::sqrt(sse / 2 * (0.25 + 125.0 * 125.0 / sxx));
+  CHECK(*g->cohesionHalfWidth == Approx(4.302653 * se).epsilon(1e-5));
+  CHECK_FALSE(fitMohrCoulomb({100, 100}, {1, 2}));
+}
+
+TEST_CASE("direct shear: servo holds the load, cohesionless intercept is zero within its 95 % interval",
+          "[rig][shear][.slow]") {
+  auto o = tinySample();
+  o["shear.normal_loads_kPa"] = {50.0, 100.0, 200.0};
+  o["interaction.soil-soil.jkr_surface_energy_J_m2"] = 0.0;
+  o["shear.bonds"] = false;
+  auto r = runShear(o, "cohesionless");
+  if (!r) FAIL(r.error());
+  for (const auto& run : r->extra["runs"]) {
+    INFO(run.dump());
+    CHECK(std::abs(run["normal_stress_error_pct"].get<double>()) < 2.0);
+  }
+  const auto& mc = r->extra["mohr_coulomb"];
+  INFO(mc.dump());
+  std::cout << "[shear cohesionless] " << mc.dump() << "\n";
+  REQUIRE(mc.contains("cohesion_95ci_kPa"));
+  CHECK(mc["cohesion_95ci_kPa"][0].get<double>() <= 0.0);
+  CHECK(mc["cohesion_95ci_kPa"][1].get<double>() >= 0.0);
+  CHECK(mc["friction_angle_deg"].get<double>() > 5.0);
+}
+
+TEST_CASE("direct shear: JKR and bonds give a clearly positive intercept", "[rig][shear][.slow]") {
+  auto o = tinySample();
+  o["shear.normal_loads_kPa"] = {50.0, 100.0, 200.0};
+  o["shear.bonds"] = true;
+  auto r = runShear(o, "cohesive");
+  if (!r) FAIL(r.error());
+  const auto& mc = r->extra["mohr_coulomb"];
+  std::cout << "[shear cohesive] " << mc.dump() << "\n";
+  REQUIRE(mc.contains("cohesion_95ci_kPa"));
+  CHECK(mc["cohesion_95ci_kPa"][0].get<double>() > 0.0);
+}
+
+TEST_CASE("direct shear: one load (diagnostic)", "[.diag]") {
+  auto o = tinySample();
+  o["shear.normal_loads_kPa"] = {100.0};
+  o["interaction.soil-soil.jkr_surface_energy_J_m2"] = 0.0;
+  o["shear.bonds"] = false;
+  auto r = runShear(o, "diag");
+  if (!r) FAIL(r.error());
+  std::cout << r->extra["runs"].dump(1) << "\n";
+}
+
+TEST_CASE("direct shear: halving the shear speed changes the peak by less than 5 %", "[rig][shear][.slow]") {
+  auto o = tinySample();
+  o["shear.normal_loads_kPa"] = {100.0};
+  o["interaction.soil-soil.jkr_surface_energy_J_m2"] = 0.0;
+  o["shear.bonds"] = false;
+  auto fast = runShear(o, "fast");
+  o["shear.speed_m_s"] = 0.05;
+  auto slow = runShear(o, "slow");
+  if (!fast) FAIL(fast.error());
+  if (!slow) FAIL(slow.error());
+  const double pf = fast->instrument.values[0], ps = slow->instrument.values[0];
+  const double change = std::abs(ps - pf) / pf;
+  std::cout << "[shear speed] peak at 0.1 m/s " << pf << " kPa, at 0.05 m/s " << ps << " kPa, change "
+            << 100 * change << " %\n";
+  CHECK(change < 0.05);
+}
