@@ -8,6 +8,13 @@
 
 namespace dem::rigs {
 
+namespace {
+thread_local FilmDirector* tDirector = nullptr;
+}  // namespace
+
+void RigFilm::setDirector(FilmDirector* director) { tDirector = director; }
+FilmDirector* RigFilm::director() { return tDirector; }
+
 RigFilm::RigFilm(RunContext& ctx, std::string name) : mCtx(ctx), mName(std::move(name)) {
   const auto& p = ctx.params;
   mVideo = p.boolean("video.enabled");
@@ -33,6 +40,7 @@ void RigFilm::begin(const WorldView& view, const Vec3& target, double viewHeight
   }
   mNextCapture = view.time;
   mStarted = true;
+  if (tDirector) tDirector->filmBegins(mWidth, mHeight, mFps);
 }
 
 media::Image RigFilm::draw(const WorldView& view, const std::string&) {
@@ -46,6 +54,7 @@ void RigFilm::frame(const WorldView& view, const std::string& label) {
   mNextCapture += mCapturePeriod;
   auto img = draw(view, label);
   if (auto ok = mWriter.write(img); !ok) throw std::runtime_error("video: " + ok.error());
+  if (tDirector) tDirector->filmFrame(img, label, view.time);
 }
 
 void RigFilm::finish(const WorldView& view, const std::string& caption, std::vector<std::string>& files) {
@@ -53,6 +62,7 @@ void RigFilm::finish(const WorldView& view, const std::string& caption, std::vec
   auto img = draw(view, caption);
   if (auto ok = media::writePng(mCtx.outDir / (mName + ".png"), img); !ok) throw std::runtime_error("png: " + ok.error());
   files.push_back(mName + ".png");
+  if (tDirector) tDirector->filmEnds(img, caption);
   if (mVideo) {
     if (auto ok = mWriter.close(); !ok) throw std::runtime_error("video: " + ok.error());
     files.push_back(mName + ".mp4");

@@ -15,6 +15,20 @@
 
 namespace dem::rigs {
 
+/// Receives every frame a RigFilm captures, e.g. to compose a teaching demo around a rig's own
+/// film (title cards before, captions on the frames, a result card after). Installed per
+/// thread with RigFilm::setDirector; RigFilms without a director behave exactly as before.
+class FilmDirector {
+ public:
+  virtual ~FilmDirector() = default;
+  /// The film starts: frame size (unit: px) and video frame rate (unit: 1/s).
+  virtual void filmBegins(int width, int height, int fps) = 0;
+  /// One captured frame with the rig's label for it (e.g. "stage 3 ... t = 1.20 s").
+  virtual void filmFrame(const media::Image& frame, const std::string& label, double simTime) = 0;
+  /// The film ends on this image with the rig's closing caption (how the number comes out).
+  virtual void filmEnds(const media::Image& frame, const std::string& caption) = 0;
+};
+
 class RigFilm {
  public:
   /// Reads video.* settings from the context; `name` is the file stem ("sphere_drop").
@@ -33,6 +47,11 @@ class RigFilm {
   render::Camera& camera() { return mCamera; }
   render::RenderStyle& style() { return mStyle; }
   long long framesWritten() const;
+
+  /// Installs `director` for the RigFilms that run on the calling thread (null = none).
+  static void setDirector(FilmDirector* director);
+  /// The calling thread's director, or null.
+  static FilmDirector* director();
 
  private:
   media::Image draw(const WorldView& view, const std::string& label);
