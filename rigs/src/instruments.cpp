@@ -135,8 +135,10 @@ HeapProfile fitRepose(std::vector<Eigen::Vector2d> boundary, const HeapFitSettin
   if (boundary.size() < 3) return h;
   auto peak = std::max_element(boundary.begin(), boundary.end(), [](const auto& a, const auto& b) { return a.y() < b.y(); });
   const double top = peak->y();
-  const double base = std::min_element(boundary.begin(), boundary.end(),
-                                       [](const auto& a, const auto& b) { return a.y() < b.y(); })->y();
+  const double base = std::isnan(s.baseHeight)
+                          ? std::min_element(boundary.begin(), boundary.end(),
+                                             [](const auto& a, const auto& b) { return a.y() < b.y(); })->y()
+                          : s.baseHeight;
   const double lo = base + s.lowFraction * (top - base), hi = base + s.highFraction * (top - base);
   std::vector<Eigen::Vector2d> pts;
   for (auto it = boundary.begin(); it != boundary.end(); ++it) {
@@ -180,7 +182,9 @@ HeapProfile profileFromImage(const media::Image& photo, const render::Camera& ca
       break;
     }
   }
-  return fitRepose(std::move(boundary), s);
+  HeapFitSettings fs = s;
+  if (std::isnan(fs.baseHeight)) fs.baseHeight = floorHeight;
+  return fitRepose(std::move(boundary), fs);
 }
 
 HeapProfile profileFromParticles(const std::vector<Vec3>& centres, const std::vector<double>& radii, double bin,
@@ -207,7 +211,9 @@ HeapProfile profileFromParticles(const std::vector<Vec3>& centres, const std::ve
   std::vector<Eigen::Vector2d> boundary;
   for (std::size_t b = 0; b < nb; ++b)
     if (top[b] > floorHeight) boundary.emplace_back(xmin + (static_cast<double>(b) + 0.5) * bin, top[b]);
-  return fitRepose(std::move(boundary), s);
+  HeapFitSettings fs = s;
+  if (std::isnan(fs.baseHeight)) fs.baseHeight = floorHeight;
+  return fitRepose(std::move(boundary), fs);
 }
 
 }  // namespace dem::rigs

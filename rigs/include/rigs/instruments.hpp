@@ -5,6 +5,7 @@
 /// engine's exact value ("truth") can be measured.
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -151,6 +152,10 @@ struct HeapFitSettings {
   double lowFraction = 0.2;   ///< fit only boundary points between these fractions of the heap height
   double highFraction = 0.8;
   bool rightFlank = true;     ///< the flank that falls towards +x (the heap flows out towards +x)
+  /// Height the fractions are measured from (unit: m); NaN = the lowest boundary point.
+  /// The image and particle profiles pass their floor height, so both fit the same band of
+  /// heights whatever their lowest sampled point is.
+  double baseHeight = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Fits a line to the slope part of a boundary (x, height) and returns the angle (deg).

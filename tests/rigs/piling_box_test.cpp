@@ -1,0 +1,140 @@
+// Piling box: the angle of repose read from the front photograph agrees with the same fit on
+// the seed spheres' positions (issue 6 acceptance: within 1 degree), and replicates with
+// different random seeds give a reported SD. A small case: ~200 spheres on a plane bed.
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "rigs/piling_box.hpp"
+#include "rigs/rig_common.hpp"
+
+using namespace dem;
+using namespace dem::rigs;
+
+namespace {
+
+std::filesystem::path tempDir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("seedlab-piling-" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+nlohmann::json smallCase() {
+  return {{"data.materials", SEEDLAB_SOURCE_DIR "/data/paper/materials.json"},
+          {"video.enabled", false},
+          {"run.threads", 1},
+          {"run.seed_kind", "sphere"},
+          {"run.bed", "plane"},
+          {"seed.diameter_m", 0.006},
+          {"piling.box_length_m", 0.14},
+          {"piling.box_depth_m", 0.018},
+          {"piling.box_height_m", 0.12},
+          {"piling.charge_length_m", 0.045},
+          {"piling.charge_height_m", 0.045},
+          {"piling.seed_count", 0},
+          {"piling.volume_sd", 0.0},
+          {"piling.rest_s", 0.1},
+          {"piling.settle_max_s", 0.4},
+          {"piling.max_time_s", 2.0},
+          {"piling.still_speed_m_s", 0.01},
+          // Rolling resistance so that spheres can stand in a heap at all.
+          {"interaction.sphere-sphere.rolling_friction", 0.3},
+          {"interaction.sphere-soil.rolling_friction", 0.3},
+          {"interaction.sphere-sphere.static_friction", 0.6},
+          {"interaction.sphere-soil.static_friction", 0.6}};
+}
+
+}  // namespace
+
+TEST_CASE("piling box: photograph angle agrees with the particle angle within 1 degree", "[rig][piling]") {
+  PilingBox rig;
+  auto o = smallCase();
+  o["run.reps"] = 2;
+  auto params = resolveParams(rig.schema(), o, "test");
+  REQUIRE(params);
+  auto progress = Progress::silent();
+  auto dir = tempDir("accept");
+  RunContext ctx{*params, dir, SEEDLAB_SOURCE_DIR "/data", &progress, nullptr};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = rig.run(ctx);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  INFO((r ? std::string("ok") : r.error()));
+  REQUIRE(r);
+  REQUIRE(r->instrument.values.size() == 2);
+  REQUIRE(r->truth.values.size() == 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    INFO("replicate " << i << ": image " << r->instrument.values[i] << " deg, particles " << r->truth.values[i]
+                      << " deg, wall " << wall << " s");
+    CHECK(std::abs(r->instrument.values[i] - r->truth.values[i]) <= 1.0);
+    // A heap, not a flat layer and not a column: the angle lies between the extremes.
+    CHECK(r->truth.values[i] > 5.0);
+    CHECK(r->truth.values[i] < 70.0);
+  }
+  // Different random seeds give different heaps: the SD is reported and is not zero.
+  CHECK(r->instrument.sd() > 0.0);
+  CHECK(r->quantity == "angle_of_repose");
+  CHECK(r->unit == "deg");
+  for (const auto& f : {"heap_profile.csv", "piling_replicates.csv", "heap_photo_r0.png", "heap_photo_r1.png"})
+    CHECK(std::filesystem::exists(dir / f));
+  CHECK(r->extra["replicates"][0]["random_seed"] != r->extra["replicates"][1]["random_seed"]);
+}
+
+TEST_CASE("piling box refuses what it cannot run, naming the setting", "[rig][piling]") {
+  PilingBox rig;
+  auto progress = Progress::silent();
+  auto dir = tempDir("errors");
+  {
+    auto o = smallCase();
+    o["run.bed"] = "live";
+    auto params = resolveParams(rig.schema(), o, "test");
+    REQUIRE(params);
+    RunContext ctx{*params, dir, SEEDLAB_SOURCE_DIR "/data", &progress, nullptr};
+    auto r = rig.run(ctx);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().find("run.bed") != std::string::npos);
+  }
+  {
+    auto o = smallCase();
+    o["piling.charge_length_m"] = 0.13;
+    auto params = resolveParams(rig.schema(), o, "test");
+    REQUIRE(params);
+    RunContext ctx{*params, dir, SEEDLAB_SOURCE_DIR "/data", &progress, nullptr};
+    auto r = rig.run(ctx);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().find("piling.charge_length_m") != std::string::npos);
+  }
+  {
+    auto o = smallCase();
+    o["piling.seed_count"] = 100000;
+    auto params = resolveParams(rig.schema(), o, "test");
+    REQUIRE(params);
+    RunContext ctx{*params, dir, SEEDLAB_SOURCE_DIR "/data", &progress, nullptr};
+    auto r = rig.run(ctx);
+    REQUIRE_FALSE(r);
+    CHECK(r.error().find("piling.seed_count") != std::string::npos);
+  }
+}
+
+TEST_CASE("piling box quick preset (soybean, frozen bed): photograph and particles agree", "[.slow][piling_quick]") {
+  PilingBox rig;
+  auto params = resolveParams(rig.schema(),
+                              {{"data.materials", SEEDLAB_SOURCE_DIR "/data/paper/materials.json"},
+                               {"video.enabled", false},
+                               {"run.threads", 2}},
+                              "test");
+  REQUIRE(params);
+  auto progress = Progress(stderr, false);
+  auto dir = tempDir("quick");
+  RunContext ctx{*params, dir, SEEDLAB_SOURCE_DIR "/data", &progress, nullptr};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = rig.run(ctx);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  INFO((r ? std::string("ok") : r.error()));
+  REQUIRE(r);
+  WARN("quick preset: image " << r->instrument.values[0] << " deg, particles " << r->truth.values[0] << " deg, "
+                              << r->extra["replicates"][0]["seeds"] << " seeds, wall " << wall << " s");
+  CHECK(std::abs(r->instrument.values[0] - r->truth.values[0]) <= 1.0);
+}
