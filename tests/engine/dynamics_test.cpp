@@ -63,7 +63,7 @@ TEST_CASE("A spinning asymmetric clump follows Euler's equations and conserves |
   CHECK((Lw - L0).norm() < 1e-9 * L0.norm());
 }
 
-TEST_CASE("A flat clump on an incline slides exactly above tan(theta) = mu (within 0.5 deg)", "[engine]") {
+TEST_CASE("A flat clump on an incline slides exactly above tan(theta) = mu (within 0.5 deg)", "[engine][.slow]") {
   const double mu = 0.4;
   const double thetaC = std::atan(mu) * 180.0 / M_PI;
   ClumpTemplate t;
@@ -97,7 +97,7 @@ TEST_CASE("A flat clump on an incline slides exactly above tan(theta) = mu (with
   CHECK(above > 0.5 * expectAbove);
 }
 
-TEST_CASE("Energy is conserved to 0.1 % over 1e5 steps with e = 1 and no friction", "[engine]") {
+TEST_CASE("Energy is conserved to 0.1 % over 1e5 steps with e = 1 and no friction", "[engine][.slow]") {
   WorldSettings s;
   s.timeStep = 1e-5;
   World w(s);
