@@ -390,6 +390,7 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
 
   auto& x = result.extra;
   x["video_frames"] = film.framesWritten();
+  x["film_seconds"] = film.seconds();  // rendering + encoding, to compare with extra.wall_seconds
   x["time_step_s"] = *dt;
   x["H1_m"] = h1;
   x["bed"] = bedKind;

@@ -47,6 +47,8 @@ class RigFilm {
   render::Camera& camera() { return mCamera; }
   render::RenderStyle& style() { return mStyle; }
   long long framesWritten() const;
+  /// Wall time spent rendering, annotating and encoding so far (unit: s).
+  double seconds() const { return mSeconds; }
 
   /// Installs `director` for the RigFilms that run on the calling thread (null = none).
   static void setDirector(FilmDirector* director);
@@ -65,6 +67,8 @@ class RigFilm {
   render::Camera mCamera;
   render::RenderStyle mStyle;
   bool mStarted = false;
+  long long mFrames = 0;
+  double mSeconds = 0.0;
 };
 
 }  // namespace dem::rigs

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 
 #include <fmt/format.h>
@@ -110,6 +111,7 @@ RunOutcome executeRun(const RunRequest& req) {
                  .progress = req.progress ? req.progress : &silent,
                  .stop = req.stop};
   std::expected<RigResult, std::string> result = std::unexpected(std::string("not run"));
+  const auto wallStart = std::chrono::steady_clock::now();
   try {
     auto rig = info->make();
     result = rig->run(ctx);
@@ -130,6 +132,7 @@ RunOutcome executeRun(const RunRequest& req) {
 
   // Publish: the rig's files and the config first, result.json last.
   result->rig = req.rigName;
+  result->extra["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   std::vector<std::string> files = {"config.json"};
   for (const auto& [name, text] : req.extraFiles) files.push_back(name);
   for (const auto& f : result->files) files.push_back(f);

@@ -147,6 +147,7 @@ std::expected<RigResult, std::string> SphereDrop::run(RunContext& ctx) {
     }
   }
   result.extra["video_frames"] = film.framesWritten();
+  result.extra["film_seconds"] = film.seconds();  // rendering + encoding, to compare with extra.wall_seconds
   result.extra["time_step_s"] = dt;
   result.extra["rayleigh_step_s"] = rayleigh;
   result.extra["H1_m"] = h1;

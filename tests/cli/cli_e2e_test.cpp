@@ -86,7 +86,7 @@ TEST_CASE("seedlab rigs lists every rig, one per line, name first", "[cli]") {
   auto out = runSeedlab("rigs");
   CHECK(out.code == 0);
   for (auto name : {"drop_tower ", "tilting_box ", "ramp_45 ", "direct_shear ", "piling_box ", "sphere_drop "})
-    CHECK(out.text.find(std::string("\n") + name) != std::string::npos || out.text.rfind(name, 0) == 0);
+    CHECK((out.text.find(std::string("\n") + name) != std::string::npos || out.text.rfind(name, 0) == 0));
 }
 
 TEST_CASE("seedlab --version names the git commit", "[cli]") {
