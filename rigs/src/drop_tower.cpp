@@ -11,9 +11,12 @@
 // frame rate (the apex falls between frames: H2 biased low by g dt^2 / 2 for an apex dt from the
 // nearest frame), the pixel scale, the reference point and the perspective error are all real.
 //
-// Truth. e_truth = -vz(after) / vz(before) of the centre of mass over the first contact
-// (the first step with an active contact to the first step without one); H2_truth from the exact
-// reference point (lowest sphere bottom, centre of mass, highest sphere top) in engine state.
+// Truth. e_truth = sqrt(H2_truth / H1), with H2_truth from the exact reference point (lowest
+// sphere bottom, centre of mass, highest sphere top) in engine state: the same quantity the
+// camera estimates, so instrument - truth is the instrument's own error. The centre-of-mass
+// velocity ratio over the first contact is reported beside it (extra.replicates[].
+// e_truth_velocity_ratio); for a tumbling multi-sphere seed it is not a restitution (the first
+// contact can end while the centre of mass still moves down, giving a negative ratio).
 #include "rigs/drop_tower.hpp"
 
 #include <algorithm>
@@ -326,7 +329,7 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
     r.h2Instrument = std::max(0.0, apexCam - r.restInstrument);
     r.eInstrument = std::sqrt(r.h2Instrument / h1);
     result.instrument.values.push_back(r.eInstrument);
-    result.truth.values.push_back(r.eTruth);
+    result.truth.values.push_back(r.eFromH2Truth);
     result.extra["replicates"].push_back({{"e_instrument", r.eInstrument},
                                           {"e_truth_velocity_ratio", r.eTruth},
                                           {"e_from_H2_truth", r.eFromH2Truth},
@@ -373,7 +376,7 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
           if (yH1 >= 0.0) ov.text({8.0, yH1 + 4.0}, fmt::format("H1 = {:.0f} mm (release)", h1 * 1e3), ts);
           std::vector<std::string> lines{fmt::format("apex t = {:.4f} s", r.apexTime), fmt::format("{:.0f} frames/s", fps),
                                          fmt::format("e = sqrt(H2/H1) = {:.3f}", r.eInstrument),
-                                         fmt::format("truth e = {:.3f}", r.eTruth)};
+                                         fmt::format("truth e = {:.3f}", r.eFromH2Truth)};
           media::TextStyle box = ts;
           box.anchor = media::Anchor::TopRight;
           ov.textBox({wPx - 8.0, 8.0}, lines, box);

@@ -60,7 +60,7 @@ TEST_CASE("drop tower: a sphere with e = 0.5 on a plane reads 0.50 +/- 0.02 at 5
   REQUIRE(r->instrument.values.size() == 1);
   const double eCam = r->instrument.values[0], eTruth = r->truth.values[0];
   const auto& rep = r->extra["replicates"][0];
-  INFO("instrument e = " << eCam << ", truth (velocity ratio) e = " << eTruth << ", H2 camera = "
+  INFO("instrument e = " << eCam << ", truth (from engine H2) e = " << eTruth << ", H2 camera = "
                          << rep["H2_instrument_mm"] << " mm, H2 truth = " << rep["H2_truth_mm"] << " mm");
   CHECK(std::abs(eCam - cE) <= 0.02);
   // The engine's own restitution, by the velocity ratio, is the input value.
@@ -104,7 +104,7 @@ TEST_CASE("drop tower: at 60 frames/s the camera misses the apex and reads e low
     CHECK(std::abs((h2Truth - h2Cam) - loss) <= 1.5 * px);
     CHECK(std::abs(eCam - eExpected) <= 0.001);
     WARN("drop tower 60 fps, phase " << phase * 1e3 << " ms: e camera = " << eCam << ", e from engine H2 = "
-                                     << eH2Truth << ", e truth (velocity ratio) = " << r.truth.values[0]
+                                     << eH2Truth << ", e truth (from engine H2) = " << r.truth.values[0]
                                      << ", sampling prediction " << eExpected << "; bias " << eCam - eH2Truth
                                      << " (predicted " << eExpected - eH2Truth << ")");
     return std::pair{h2Truth - h2Cam, loss};
