@@ -11,33 +11,15 @@
 
 #include "rigs/params.hpp"
 #include "rigs/progress.hpp"
+#include "rig_test_helpers.hpp"
 #include "rigs/tilting_box.hpp"
 
 using namespace dem::rigs;
 
 namespace {
 
-std::filesystem::path tempDir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("seedlab_tilting_box_test_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
-
 std::expected<RigResult, std::string> runTilt(nlohmann::json overrides, const std::string& name) {
-  TiltingBox rig;
-  overrides["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
-  overrides["video.enabled"] = false;
-  overrides["run.threads"] = 1;
-  auto params = resolveParams(rig.schema(), overrides, "test");
-  if (!params) return std::unexpected(params.error());
-  Progress progress = Progress::silent();
-  RunContext ctx;
-  ctx.params = *params;
-  ctx.outDir = tempDir(name);
-  ctx.dataDir = SEEDLAB_SOURCE_DIR "/data";
-  ctx.progress = &progress;
-  return rig.run(ctx);
+  return test::runRig<TiltingBox>(std::move(overrides), "tilting_box_" + name);
 }
 
 constexpr double cG = 9.81, cDeg = std::numbers::pi / 180.0;
