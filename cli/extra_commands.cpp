@@ -3,10 +3,13 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "bench/render_bench.hpp"
 #include "bench/settle_bench.hpp"
@@ -18,6 +21,8 @@
 #include "cli/paths.hpp"
 #include "particles/material_db.hpp"
 #include "rigs/progress.hpp"
+#include "rigs/rig.hpp"
+#include "rigs/run_pipeline.hpp"
 
 namespace dem::cli {
 
@@ -92,6 +97,38 @@ int calibrate(const CalibrateOptions& o) {
   return result->failed > 0 ? cExitFailed : cExitOk;
 }
 
+/// Runs the drop tower (soybean, quick, video on) and prints the share of its wall time that
+/// went to rendering and encoding.
+int filmShare() {
+  const rigs::RigInfo* info = rigs::findRig("drop_tower");
+  if (!info) return cExitFailed;
+  auto schema = info->make()->schema();
+  nlohmann::json o = {{"run.seed_kind", "soybean"}, {"video.enabled", true},
+                      {"data.materials", (dataDir() / "paper" / "materials.json").string()}};
+  auto params = rigs::resolveParams(schema, o, "bench");
+  if (!params) {
+    std::fprintf(stderr, "seedlab: error: %s\n", params.error().c_str());
+    return cExitFailed;
+  }
+  auto dir = std::filesystem::temp_directory_path() / fmt::format("seedlab-bench-film-{}", ::getpid());
+  rigs::RunRequest req{.rigName = "drop_tower", .params = *params, .outDir = dir, .dataDir = dataDir(),
+                       .store = nullptr, .campaign = {}, .pointKey = {}, .codeVersion = versionString(),
+                       .extraFiles = {}, .progress = nullptr, .stop = nullptr};
+  auto out = rigs::executeRun(req);
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  if (out.status != store::RunStatus::Done) {
+    std::fprintf(stderr, "seedlab: error: drop_tower: %s\n", out.message.c_str());
+    return cExitFailed;
+  }
+  const auto& x = out.result->extra;
+  double film = x.value("film_seconds", 0.0), wall = x.value("wall_seconds", 0.0);
+  std::printf("drop_tower (soybean, quick, %lld video frames at %lldx%lld): filming %.2f s of %.2f s wall = %.0f %% of the run\n",
+              x.value("video_frames", 0LL), params->integer("video.width"), params->integer("video.height"), film, wall,
+              wall > 0 ? 100.0 * film / wall : 0.0);
+  return cExitOk;
+}
+
 }  // namespace
 
 void registerExtraCommands(CLI::App& app) {
@@ -137,7 +174,13 @@ void registerExtraCommands(CLI::App& app) {
   render->add_option("--frames", ro->frames, "frames per count");
   render->add_option("--width", ro->width, "frame width");
   render->add_option("--height", ro->height, "frame height");
-  render->callback([ro] { setExitCode(bench::runRenderBench(*ro)); });
+  auto noRig = std::make_shared<bool>(false);
+  render->add_flag("--no-rig", *noRig, "skip the drop-tower run that measures the share of filming in a rig run");
+  render->callback([ro, noRig] {
+    int rc = bench::runRenderBench(*ro);
+    if (rc == cExitOk && !*noRig) rc = filmShare();
+    setExitCode(rc);
+  });
 
   auto co = std::make_shared<CalibrateOptions>();
   auto* cal = app.add_subcommand("calibrate", "Run (or resume) a calibration campaign from a PLAN.toml");
