@@ -9,7 +9,9 @@ if(SEEDLAB_WERROR)
   target_compile_options(seedlab_options INTERFACE -Werror)
 endif()
 if(SEEDLAB_SANITIZE)
-  target_compile_options(seedlab_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+  # -O1 as the ASan documentation recommends: at -O0 the rig simulations in the suite run about
+  # 150x slower than in Release and the longest ones exceed ctest's timeout.
+  target_compile_options(seedlab_options INTERFACE -O1 -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)
   target_link_options(seedlab_options INTERFACE -fsanitize=address,undefined)
 endif()
