@@ -11,8 +11,10 @@ endif()
 if(SEEDLAB_SANITIZE)
   # -O1 as the ASan documentation recommends: at -O0 the rig simulations in the suite run about
   # 150x slower than in Release and the longest ones exceed ctest's timeout.
+  # GCC 12 at -O1 with the sanitizers reports false -Wmaybe-uninitialized inside libstdc++'s
+  # std::regex/std::function, so that warning is off in this configuration only.
   target_compile_options(seedlab_options INTERFACE -O1 -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
+                         -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   target_link_options(seedlab_options INTERFACE -fsanitize=address,undefined)
 endif()
 if(SEEDLAB_FPE)
