@@ -11,7 +11,7 @@
 namespace dem {
 namespace {
 
-constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '1'};
+constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '2'};
 
 struct Writer {
   std::ofstream out;
@@ -49,6 +49,7 @@ void fields(IO& io, W& w, SS& s, BS& b) {
   io.vec(w.wallForces.force); io.vec(w.wallForces.torque); io.vec(w.wallForces.wallTorque);
   io.vec(w.positionAtBuild);
   io.vec(w.bonds); io.vec(w.bondFormed); io.pod(w.brokenBonds);
+  io.vec(w.merged);
 }
 
 }  // namespace

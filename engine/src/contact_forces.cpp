@@ -11,6 +11,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "merged_contacts.hpp"
 #include "models/contact_law.hpp"
 #include "world_impl.hpp"
 
@@ -277,7 +278,8 @@ void computeContactForces(WorldImpl& w) {
   const bool gather = nt > 1 || record;
   if (record) w.events.clear();
   std::size_t active = 0;
-  const bool weighted = w.settings.multiContact != MultiContact::None;
+  const bool merge = w.settings.multiContact == MultiContact::Merge;
+  const bool weighted = w.settings.multiContact != MultiContact::None && !merge;
   if (weighted) computeMultiContactWeights(w);
   auto ps = [&](std::size_t k) { return weighted ? w.pairScale[k] : 1.0; };
   auto pd = [&](std::size_t k) { return weighted ? w.pairDampScale[k] : 1.0; };
@@ -292,6 +294,7 @@ void computeContactForces(WorldImpl& w) {
     PairResult r;
     for (std::size_t k = 0; k < np; ++k) {
       const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
+      if (merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
       if (!spherePair(w, i, j, w.history[k], dt, r, nullptr, ps(k), pd(k))) continue;
       ++active;
       s.force[i] += r.force;
@@ -301,6 +304,10 @@ void computeContactForces(WorldImpl& w) {
     }
     for (std::size_t e = 0; e < nwp; ++e) {
       WallResult r2;
+      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) {
+        w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
+        continue;
+      }
       sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
                  w.wallHistory[e], dt, r2, nullptr, ws(e), wdp(e));
       const auto si = static_cast<std::size_t>(w.wallPairs.sphere[e]);
@@ -323,6 +330,7 @@ void computeContactForces(WorldImpl& w) {
     for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(np); ++kk) {
       const auto k = static_cast<std::size_t>(kk);
       PairResult r;
+      if (merge && mergesPair(w, static_cast<std::size_t>(w.pairs.first[k]), static_cast<std::size_t>(w.pairs.second[k]))) continue;
       if (spherePair(w, static_cast<std::size_t>(w.pairs.first[k]), static_cast<std::size_t>(w.pairs.second[k]), w.history[k], dt, r,
                      record ? &pairEvents[k] : nullptr, ps(k), pd(k))) {
         pf.force[k] = r.force;
@@ -338,6 +346,10 @@ void computeContactForces(WorldImpl& w) {
     for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
       const auto e = static_cast<std::size_t>(ee);
       WallResult r2;
+      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) {
+        w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
+        continue;  // wallCount[e] stays 0
+      }
       sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
                  w.wallHistory[e], dt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
       w.wallForces.force[e] = r2.force;
@@ -386,6 +398,7 @@ void computeContactForces(WorldImpl& w) {
     wall.load.force -= w.wallForces.force[e];
     wall.load.torque += w.wallForces.wallTorque[e];
   }
+  if (merge) w.activeContacts += computeMergedContacts(w);
 
 }
 

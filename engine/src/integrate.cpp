@@ -127,6 +127,8 @@ bool integrateSecondHalf(BodyStore& b, const Vec3& g, double dt, int threads, do
   return bad == 0;
 }
 
+void moveBodySpheres(const BodyStore& b, SphereStore& s, std::size_t k) { moveSpheres(b, s, k); }
+
 void updateSpheresFromBodies(const BodyStore& b, SphereStore& s, int threads) {
   const std::size_t n = b.size();
 #pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (n > 4096)

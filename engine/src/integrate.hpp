@@ -11,6 +11,8 @@ void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, doubl
 /// Second half kick: V += dt/2 (F/m + g); L += dt/2 T; omega from L. Returns false if any
 /// moving body has a non-finite state or a speed above maxSpeed (m/s).
 bool integrateSecondHalf(BodyStore& b, const Vec3& gravity, double dt, int threads, double maxSpeed);
+/// The element spheres of body k follow it.
+void moveBodySpheres(const BodyStore& b, SphereStore& s, std::size_t k);
 /// Element spheres follow their bodies: position, velocity, omega, comOffset.
 void updateSpheresFromBodies(const BodyStore& b, SphereStore& s, int threads);
 /// omega = R diag(1/I) R^T L.

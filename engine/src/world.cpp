@@ -25,6 +25,23 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// Kinematic groups at time t: exact rigid motion of their fixed bodies (World::addKinematicGroup).
+void moveKinematicBodies(WorldImpl& w, double t) {
+  BodyStore& b = w.bodies;
+  for (const auto& g : w.kinematic) {
+    const WallState m = g.motion(t);
+    for (std::size_t i = 0; i < g.bodies.size(); ++i) {
+      const auto k = static_cast<std::size_t>(g.bodies[i]);
+      const Pose p = m.pose * g.local[i];
+      b.position[k] = p.translation();
+      b.orientation[k] = Quat(p.linear()).normalized();
+      b.velocity[k] = m.velocity + m.angularVelocity.cross(b.position[k] - m.pose.translation());
+      b.angularVelocity[k] = m.angularVelocity;
+      moveBodySpheres(b, w.spheres, k);
+    }
+  }
+}
+
 void checkMaterial(const Material& m) {
   if (!(m.density > 0.0)) throw std::invalid_argument(fmt::format("material '{}': density {} must be > 0 kg/m^3", m.name, m.density));
   if (!(m.shearModulus > 0.0)) throw std::invalid_argument(fmt::format("material '{}': shear modulus {} must be > 0 Pa", m.name, m.shearModulus));
@@ -107,8 +124,6 @@ World::World(const WorldSettings& s) : mImpl(std::make_unique<WorldImpl>()) {
   if (!(s.timeStep > 0.0)) throw std::invalid_argument(fmt::format("WorldSettings.timeStep {} must be > 0 s", s.timeStep));
   if (s.threads < 1) throw std::invalid_argument(fmt::format("WorldSettings.threads {} must be >= 1", s.threads));
   if (s.skin < 0.0) throw std::invalid_argument(fmt::format("WorldSettings.skin {} must be >= 0 m", s.skin));
-  if (s.multiContact == MultiContact::Merge)
-    throw std::invalid_argument("WorldSettings.multiContact = Merge is not implemented yet; use None, Average, OverlapWeighted or DampingMass");
   mImpl->settings = s;
 }
 World::~World() = default;
@@ -270,6 +285,28 @@ void World::setWallMotion(WallIndex wi, std::function<WallState(double)> motion)
   wall.servo.reset();
   if (wall.def.motion) { wall.state = wall.def.motion(w.time); wall.refresh(); }
   else { wall.state.velocity.setZero(); wall.state.angularVelocity.setZero(); }
+}
+
+void World::addKinematicGroup(const std::vector<BodyIndex>& bodies, std::function<WallState(double)> motion) {
+  auto& w = *mImpl;
+  if (!motion) throw std::invalid_argument("addKinematicGroup: empty motion function");
+  KinematicGroup g;
+  const WallState now = motion(w.time);
+  const Pose inv = now.pose.inverse();
+  for (BodyIndex bi : bodies) {
+    const auto k = static_cast<std::size_t>(bi);
+    if (bi < 0 || k >= w.bodies.size()) throw std::invalid_argument(fmt::format("addKinematicGroup: body {} out of range", bi));
+    if (!w.bodies.fixed[k]) throw std::invalid_argument(fmt::format("addKinematicGroup: body {} is not fixed (only fixed bodies can follow a prescribed motion)", bi));
+    Pose p = Pose::Identity();
+    p.linear() = w.bodies.orientation[k].toRotationMatrix();
+    p.translation() = w.bodies.position[k];
+    g.bodies.push_back(bi);
+    g.local.push_back(inv * p);
+  }
+  g.motion = std::move(motion);
+  w.kinematic.push_back(std::move(g));
+  moveKinematicBodies(w, w.time);
+  w.forcesValid = false;
 }
 
 void World::setWallServo(WallIndex wi, const ServoSettings& s) {
@@ -454,6 +491,18 @@ void updateWalls(WorldImpl& w, double t, double dt) {
 
 double mechanicalEnergy(const World& world) { return world.energy().total(); }
 
+/// Work done on the particles by the kinematic groups over one step (the particles' force on a
+/// body is b.force, its torque about the centre of mass b.torque).
+double kinematicWork(const WorldImpl& w, double dt) {
+  double work = 0.0;
+  for (const auto& g : w.kinematic)
+    for (BodyIndex bi : g.bodies) {
+      const auto k = static_cast<std::size_t>(bi);
+      work -= (w.bodies.force[k].dot(w.bodies.velocity[k]) + w.bodies.torque[k].dot(w.bodies.angularVelocity[k])) * dt;
+    }
+  return work;
+}
+
 std::expected<void, StepError> checkState(const WorldImpl& w) {
   const BodyStore& b = w.bodies;
   const double vmax2 = w.settings.runawaySpeed * w.settings.runawaySpeed;
@@ -516,6 +565,7 @@ std::expected<void, StepError> World::step() {
 
   auto t0 = Clock::now();
   integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads);
+  moveKinematicBodies(w, w.time + dt);
   updateWalls(w, w.time + dt, dt);
   w.times.integrate += since(t0);
 
@@ -535,6 +585,7 @@ std::expected<void, StepError> World::step() {
   w.times.integrate += since(t0);
   w.time += dt;
   ++w.stepCount;
+  if (!w.kinematic.empty()) w.wallWork += kinematicWork(w, dt);
   for (const auto& wall : w.walls) {
     // Work done by the wall on the particles: -(F_on_wall . v + T_on_wall . omega) dt.
     w.wallWork -= (wall.load.force.dot(wall.state.velocity) + wall.load.torque.dot(wall.state.angularVelocity)) * dt;
@@ -635,6 +686,7 @@ Energy World::energy() const {
       }
     }
   }
+  for (const auto& m : w.merged) e.elastic += m.elasticEnergy;
   e.wallWork = w.wallWork;
   e.dissipated = w.energyInput + w.wallWork - e.total();
   return e;
@@ -660,7 +712,7 @@ std::size_t World::memoryBytes() const {
   m += cap(w.history) + cap(w.oldHistory) + cap(w.pairForces.force) + cap(w.pairForces.torqueI) + cap(w.pairForces.torqueJ);
   m += cap(w.wallPairs.sphere) + cap(w.wallPairs.wall) + cap(w.wallPairs.rowStart) + cap(w.oldWallPairs.sphere) + cap(w.oldWallPairs.wall) +
        cap(w.oldWallPairs.rowStart) + cap(w.wallHistory) + cap(w.oldWallHistory) + cap(w.wallForces.force) + cap(w.wallForces.torque) +
-       cap(w.wallForces.wallTorque) + cap(w.positionAtBuild) + cap(w.events) + cap(w.bonds);
+       cap(w.wallForces.wallTorque) + cap(w.positionAtBuild) + cap(w.events) + cap(w.bonds) + cap(w.merged);
   return m;
 }
 

@@ -1,10 +1,12 @@
 #pragma once
 /// Internal state of dem::World (never included outside engine/src).
+#include <functional>
 #include <vector>
 
 #include "bonds.hpp"
 #include "contact_cache.hpp"
 #include "dem/world.hpp"
+#include "merged_contacts.hpp"
 #include "models/contact_types.hpp"
 #include "particle_store.hpp"
 #include "walls.hpp"
@@ -34,6 +36,13 @@ struct WallPairForces {
   std::vector<Vec3> wallTorque; ///< torque on the wall about its origin (unit: N m)
 };
 
+/// Fixed bodies that follow a prescribed rigid motion (World::addKinematicGroup).
+struct KinematicGroup {
+  std::vector<BodyIndex> bodies;
+  std::vector<Pose> local;  ///< body pose relative to the motion's pose at registration
+  std::function<WallState(double)> motion;
+};
+
 struct WorldImpl {
   WorldSettings settings;
   std::vector<Material> materials;
@@ -59,6 +68,8 @@ struct WorldImpl {
   std::vector<double> wallScale, wallDampScale;   ///< per wall entry x cMaxWallFeatures
   WallPairList wallPairs, oldWallPairs;
   std::vector<WallHistory> wallHistory, oldWallHistory;
+  std::vector<KinematicGroup> kinematic;
+  std::vector<MergedContact> merged;              ///< MultiContact::Merge contacts, sorted by key
   WallPairForces wallForces;
   std::vector<Vec3> positionAtBuild;
   bool needRebuild = true;

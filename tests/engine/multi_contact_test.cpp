@@ -1,6 +1,6 @@
 // Multiple-contact-point problem of multi-sphere bodies (physics.md 4): a dumbbell clump dropped
 // flat (two element contacts) and upright (one) on a wall. Without correction (EDEM) the flat
-// drop is stiffer and more damped, so e depends on orientation; options 1 and 2 restore it.
+// drop is stiffer and more damped, so e depends on orientation; options 1, 2 and 3 restore it.
 #include <catch2/catch.hpp>
 
 #include "test_helpers.hpp"
@@ -49,11 +49,10 @@ TEST_CASE("Without correction a clump's restitution depends on its orientation (
 
 TEST_CASE("Multi-contact corrections make the clump's restitution orientation-independent", "[engine]") {
   const double e = 0.5;
-  for (MultiContact mode : {MultiContact::Average, MultiContact::OverlapWeighted, MultiContact::DampingMass}) {
+  for (MultiContact mode : {MultiContact::Average, MultiContact::OverlapWeighted, MultiContact::DampingMass, MultiContact::Merge}) {
     INFO("mode " << static_cast<int>(mode));
     const double upright = clumpRestitution(mode, false, e), flat = clumpRestitution(mode, true, e);
     CHECK(flat == Approx(upright).epsilon(0.02));
     CHECK(upright == Approx(e).epsilon(0.02));
   }
-  CHECK_THROWS_AS(World(WorldSettings{.multiContact = MultiContact::Merge}), std::invalid_argument);
 }

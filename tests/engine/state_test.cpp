@@ -15,8 +15,9 @@ using namespace dem::test;
 namespace {
 
 /// A small settling bed: 343 spheres and 20 clumps in a closed box, gravity, friction, rolling.
-World makeBed(int threads, bool record = false) {
+World makeBed(int threads, bool record = false, MultiContact mode = MultiContact::None) {
   WorldSettings s;
+  s.multiContact = mode;
   s.timeStep = 1e-5;
   s.threads = threads;
   s.recordContacts = record;
@@ -91,6 +92,27 @@ TEST_CASE("Two identical runs give identical bits, for 1 and 2 threads alike", "
   REQUIRE(w.advance(0.03));
   CHECK(sameBits(stateBits(w), ref));
   CHECK(w.contacts().size() == w.activeContactCount());
+}
+
+TEST_CASE("Merged multi-contacts are deterministic across thread counts and restart to the same bits", "[engine]") {
+  std::vector<double> ref;
+  for (int threads : {2, 1}) {
+    World w = makeBed(threads, false, MultiContact::Merge);
+    REQUIRE(w.advance(0.03));
+    const auto bits = stateBits(w);
+    if (ref.empty()) ref = bits;
+    INFO("threads = " << threads);
+    CHECK(sameBits(bits, ref));
+  }
+  const std::string path = tempPath("restart_merge.ckpt");
+  World a = makeBed(1, false, MultiContact::Merge);
+  REQUIRE(a.advance(0.02));
+  REQUIRE(a.saveCheckpoint(path));
+  REQUIRE(a.advance(0.01));
+  World b = makeBed(2, false, MultiContact::Merge);
+  REQUIRE(b.loadCheckpoint(path));
+  REQUIRE(b.advance(0.01));
+  CHECK(sameBits(stateBits(a), stateBits(b)));
 }
 
 TEST_CASE("A checkpoint-restart run gives the same bits as an uninterrupted one", "[engine]") {

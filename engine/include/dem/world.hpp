@@ -65,6 +65,14 @@ class World {
   WallIndex addWall(WallDef def);
   /// Prescribes a wall's motion (empty function = fixed at its current pose).
   void setWallMotion(WallIndex w, std::function<WallState(double)> motion);
+  /// Moves fixed bodies as one rigid kinematic group that follows `motion` (a frozen particle bed
+  /// carried by a moving apparatus, e.g. the tilting box): each body keeps its pose relative to
+  /// motion(now) and at every step takes pose = motion(t).pose * local, velocity = motion.velocity
+  /// + omega x (x - motion.pose.translation()) and angular velocity omega, so contacts see the
+  /// moving surface exactly. The work the group does on the particles is booked like wall work.
+  /// Throws std::invalid_argument for a body that is out of range or not fixed. Like wall
+  /// motions, groups are not saved in checkpoints: register them again after loading.
+  void addKinematicGroup(const std::vector<BodyIndex>& bodies, std::function<WallState(double)> motion);
   /// Puts a wall under servo control (replaces any prescribed motion).
   void setWallServo(WallIndex w, const ServoSettings& s);
   std::size_t wallCount() const;
