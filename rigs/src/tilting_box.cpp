@@ -7,12 +7,10 @@
 // (omega x R r) and omega, so contact relative velocities (and tangential springs) see the
 // moving surface exactly; gravity stays (0, 0, -g).
 //
-// Beds. A plane bed is the wall z_B = 0. A frozen particle bed is refused: the engine's fixed
-// bodies are never moved by the integrator and World::setBodyVelocity ignores fixed bodies
-// (engine/src/world.cpp), so bed spheres re-posed every step with setBodyPose would carry zero
-// velocity into the contact law; the tangential spring would then see the bed's motion as a
-// slip, which is unphysical. A rough bed as a triangle-mesh wall (which does carry a velocity) is
-// the correct route and is not built yet.
+// Beds. A plane bed is the wall z_B = 0. A frozen bed is a settled layer of soil particles
+// (prepareFrozenBed, tilt.bed_layers) laid on that plane in the box frame; its fixed spheres are
+// an engine kinematic group (World::addKinematicGroup) that follows the box's rigid motion
+// exactly, carrying the box's velocity into every seed-bed contact. A live bed is refused.
 //
 // Instrument. The inclinometer (tilt.inclinometer_resolution_deg) reads the box angle; a camera
 // fixed to the box samples the seeds' centres in the box frame at camera.fps, quantised to its
@@ -55,6 +53,7 @@ ParamSchema TiltingBox::schema() const {
                  "(unset = preset: quick 15, paper 0; must be below the slip angle)");
   s.real("tilt.max_deg", 60.0, 0.0, 89.0, "deg", "the tilt stops here if no seed has slipped", true);
   s.integer("tilt.seeds", 5, 1, 100, "seeds laid on the bed");
+  s.integer("tilt.bed_layers", 1, 1, 5, "soil particle layers of a frozen bed (run.bed = frozen)");
   s.real("tilt.threshold_m", 1e-3, 0.0, 0.1, "m", "slip threshold: displacement relative to the box", true);
   s.real("tilt.inclinometer_resolution_deg", 0.1, 0.0, 10.0, "deg", "inclinometer resolution");
   s.real("tilt.settle_s", 0.15, 0.0, 10.0, "s", "minimum settling time before the tilt");
@@ -129,12 +128,11 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
   const std::string preset = p.text("run.preset");
   const bool paper = preset == "paper";
   const std::string bedKind = p.text("run.bed");
-  if (bedKind != "plane")
-    return std::unexpected(fmt::format(
-        "tilting_box: run.bed = {} is not supported: the engine's fixed particles cannot carry a velocity "
-        "(World::setBodyVelocity ignores fixed bodies), so a particle bed cannot move with the box physically; "
-        "use run.bed = plane",
-        bedKind));
+  if (bedKind == "live")
+    return std::unexpected(
+        "tilting_box: run.bed = live is not supported (a loose soil bed would need the box's soil depth settled and "
+        "carried for every replicate, beyond the quick budget); use run.bed = frozen (settled soil particles moving "
+        "with the box) or plane");
   const double rateDeg = p.optionalReal("tilt.rate_deg_s").value_or(paper ? 1.0 : 2.0);
   const double boxL = p.optionalReal("tilt.box_length_m").value_or(paper ? 0.2 : 0.08);
   const double boxW = p.optionalReal("tilt.box_width_m").value_or(paper ? 0.15 : 0.08);
@@ -162,7 +160,26 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
   const Material soilMat = *db->material("soil");
   const InteractionParams seedSoil = *db->interaction(seed->material, "soil");
   const double mu = seedSoil.staticFriction;
-  auto dt = chooseTimeStep(p, {seedMat, soilMat}, seed->minRadius, 0.4);
+  std::optional<SoilBed> bed;
+  if (bedKind == "frozen") {
+    const auto layers = static_cast<int>(p.integer("tilt.bed_layers"));
+    ctx.progress->note(fmt::format("tilting_box: settling a frozen soil bed {:.0f} x {:.0f} mm ({} layer(s))", boxL * 1e3,
+                                   boxW * 1e3, layers));
+    auto b = prepareFrozenBed(Vec3(0, -0.5 * boxW, 0), Vec3(boxL, 0.5 * boxW, 0), soilMat, *db->interaction("soil", "soil"),
+                              layers, static_cast<std::uint64_t>(p.integer("run.random_seed")), worldSettings(p).threads);
+    if (!b) return std::unexpected("tilting_box frozen bed: " + b.error());
+    bed = std::move(*b);
+  }
+  const double bedTop = [&] {
+    double top = 0.0;
+    if (bed)
+      for (std::size_t i = 0; i < bed->centres.size(); ++i) top = std::max(top, bed->centres[i].z() + bed->radii[i]);
+    return top;
+  }();
+  double minR = seed->minRadius;
+  if (bed)
+    for (double r : bed->radii) minR = std::min(minR, r);
+  auto dt = chooseTimeStep(p, {seedMat, soilMat}, minR, 0.4);
   if (!dt) return std::unexpected(dt.error());
 
   // Seed layout in the box frame: a grid centred on the box, spacing 1.6 seed lengths.
@@ -233,6 +250,11 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
       }
     }
     const WallIndex bedIndex = parts.front().index;
+    // The frozen bed in the box frame; its bodies come before the seeds.
+    std::vector<BodyIndex> bedBodies;
+    if (bed)
+      for (std::size_t i = 0; i < bed->centres.size(); ++i)
+        bedBodies.push_back(world.addSphere(box.boxPose(0.0) * bed->centres[i], bed->radii[i], ids["soil"], Vec3::Zero(), true));
 
     // Seeds laid flat (template z = thickness axis along the box normal), yaw random or fixed,
     // lowest point 0.1 mm above the bed.
@@ -251,7 +273,7 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
       for (std::size_t k = 0; k < tpl.centres.size(); ++k) lowest = std::min(lowest, (qB * tpl.centres[k]).z() - tpl.radii[k]);
       Pose local = Pose::Identity();
       local.linear() = qB;
-      local.translation() = Vec3(xB, yB, 1e-4 - lowest);
+      local.translation() = Vec3(xB, yB, bedTop + 1e-4 - lowest);
       seeds.push_back(world.addClump(tpl, ids[seed->material], box.boxPose(0.0) * local));
     }
 
@@ -279,6 +301,9 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
       const Pose local = part.local;
       world.setWallMotion(part.index, [box, local](double t) { return box.wall(local, t); });
     }
+    if (!bedBodies.empty()) world.addKinematicGroup(bedBodies, [box](double t) { return box.wall(Pose::Identity(), t); });
+    std::vector<std::uint8_t> isBed(world.bodyCount(), 0);
+    for (BodyIndex b : bedBodies) isBed[static_cast<std::size_t>(b)] = 1;
 
     // The tilt.
     std::vector<Vec3> startB;
@@ -330,18 +355,33 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
       std::vector<bool> anyAtLimit(seeds.size(), false);
       const WallState bedState = world.wallState(bedIndex);
       for (const auto& c : world.contacts()) {
-        if (c.wall != bedIndex || c.bodyA < 0) continue;
-        const int si = seedOfBody[static_cast<std::size_t>(c.bodyA)];
+        // Seed-bed contacts: with the bed plane (the seed is A), or with a bed particle (the bed
+        // body has the lower index, so it is A and the seed B: flip normal and tangential force).
+        BodyIndex seedBody = -1;
+        Vec3 normal = c.normal, tangential = c.tangentialForce;
+        if (c.wall == bedIndex && c.bodyA >= 0) {
+          seedBody = c.bodyA;
+        } else if (c.wall < 0 && c.bodyA >= 0 && c.bodyB >= 0) {
+          if (isBed[static_cast<std::size_t>(c.bodyA)] && !isBed[static_cast<std::size_t>(c.bodyB)]) {
+            seedBody = c.bodyB;
+            normal = -normal;
+            tangential = -tangential;
+          } else if (isBed[static_cast<std::size_t>(c.bodyB)] && !isBed[static_cast<std::size_t>(c.bodyA)]) {
+            seedBody = c.bodyA;
+          }
+        }
+        if (seedBody < 0) continue;
+        const int si = seedOfBody[static_cast<std::size_t>(seedBody)];
         if (si < 0) continue;
         const auto k = static_cast<std::size_t>(si);
-        ft[k] += c.tangentialForce;
+        ft[k] += tangential;
         fn[k] += c.normalForce;
-        if (c.normalForce > 0 && c.tangentialForce.norm() >= cLimit * mu * c.normalForce) anyAtLimit[k] = true;
-        const auto bi = static_cast<std::size_t>(c.bodyA);
+        if (c.normalForce > 0 && tangential.norm() >= cLimit * mu * c.normalForce) anyAtLimit[k] = true;
+        const auto bi = static_cast<std::size_t>(seedBody);
         const Vec3 vc = v.bodies.velocity[bi] + v.bodies.angularVelocity[bi].cross(c.point - v.bodies.position[bi]);
         const Vec3 vw = bedState.velocity + bedState.angularVelocity.cross(c.point - bedState.pose.translation());
         Vec3 rel = vc - vw;
-        rel -= rel.dot(c.normal) * c.normal;
+        rel -= rel.dot(normal) * normal;
         slipRate[k] += std::max(0.0, c.normalForce) * rel.norm();
       }
       for (std::size_t k = 0; k < seeds.size(); ++k) {

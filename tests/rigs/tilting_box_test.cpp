@@ -112,8 +112,34 @@ TEST_CASE("tilting box: a sphere with no rolling resistance rolls at once, and i
                                       << rep["mode"] << ", slip/displacement " << rep["slip_to_displacement_ratio"]);
 }
 
-TEST_CASE("tilting box: a particle bed is refused with the reason", "[rig][tilting_box]") {
-  auto r = runTilt({{"run.bed", "frozen"}}, "frozen");
-  REQUIRE_FALSE(r);
-  CHECK(r.error().find("plane") != std::string::npos);
+TEST_CASE("tilting box: a frozen soil bed moves with the box and its roughness holds a sphere that rolls on a plane",
+          "[rig][tilting_box]") {
+  // On the plane a sphere with no rolling resistance rolls at once (the test above); nested in the
+  // hollows of a frozen bed of 2.4-3 mm soil particles it must climb out, which takes a tilt of
+  // the order of the hollow's lip angle. The bed spheres follow the box's rigid motion
+  // (World::addKinematicGroup): if they did not, the sphere would be dragged by the box walls or
+  // left behind at once.
+  nlohmann::json o = {{"run.seed_kind", "sphere"},
+                      {"tilt.seeds", 1},
+                      {"tilt.rate_deg_s", 20.0},
+                      {"tilt.start_deg", 0.0},
+                      {"tilt.box_length_m", 0.04},
+                      {"tilt.box_width_m", 0.03},
+                      {"tilt.settle_s", 0.6},  // long enough to roll off any perch into a hollow
+                      {"interaction.sphere-soil.rolling_friction", 0.0}};
+  auto plane = runTilt(o, "bed_plane");
+  REQUIRE(plane);
+  o["run.bed"] = "frozen";
+  auto frozen = runTilt(o, "bed_frozen");
+  REQUIRE(frozen);
+  const double onPlane = plane->extra["replicates"][0]["theta_instrument_deg"].get<double>();
+  const double onBed = frozen->extra["replicates"][0]["theta_instrument_deg"].get<double>();
+  WARN("tilting box, sphere with no rolling resistance: moves at " << onPlane << " deg on the plane, " << onBed
+                                                                    << " deg on the frozen bed");
+  CHECK(onBed > onPlane + 5.0);
+  // A live bed is refused with the reason.
+  o["run.bed"] = "live";
+  auto live = runTilt(o, "bed_live");
+  REQUIRE_FALSE(live);
+  CHECK(live.error().find("frozen") != std::string::npos);
 }
