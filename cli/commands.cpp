@@ -216,6 +216,8 @@ void registerCommands(CLI::App& app) {
   registerExtraCommands(app);
   registerRigCommands(app);
   registerGalleryCommand(app);
+  registerVerifyCommand(app);
+  registerGapCommand(app);
 }
 
 }  // namespace dem::cli

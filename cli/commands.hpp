@@ -31,4 +31,8 @@ void registerExtraCommands(CLI::App& app);
 void registerRigCommands(CLI::App& app);
 /// `seedlab gallery`, in gallery.cpp.
 void registerGalleryCommand(CLI::App& app);
+/// `seedlab verify`, in verify_command.cpp.
+void registerVerifyCommand(CLI::App& app);
+/// `seedlab gap` (convert, baseline, diagnose, blindtest), in gap_command.cpp.
+void registerGapCommand(CLI::App& app);
 }  // namespace dem::cli

@@ -241,3 +241,25 @@ high = 0.1
     CHECK(n == 1);
   }
 }
+
+TEST_CASE("seedlab verify runs a case, prints the table and the summary, and writes JSON", "[cli]") {
+  const fs::path dir = scratch("verify");
+  fs::create_directories(dir);
+  const fs::path json = dir / "verify.json";
+  auto out = runSeedlab("verify --filter chung_ooi_1 --json " + json.string());
+  INFO(out.text);
+  CHECK(out.code == 0);
+  CHECK(out.text.find("case") != std::string::npos);
+  CHECK(out.text.find("quantity") != std::string::npos);
+  CHECK(out.text.find("expected") != std::string::npos);
+  CHECK(out.text.find("Chung & Ooi 2011 test 1") != std::string::npos);
+  CHECK(out.text.find("verify: 1 of 1 cases passed") != std::string::npos);
+  REQUIRE(fs::exists(json));
+  const auto j = readJson(json);
+  CHECK(j["passed"] == true);
+  CHECK(j["results"].size() == 8);
+  // No matching case is a usage error naming the filter.
+  auto none = runSeedlab("verify --filter no_such_case");
+  CHECK(none.code == 2);
+  CHECK(none.text.find("no_such_case") != std::string::npos);
+}
