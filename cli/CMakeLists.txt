@@ -5,7 +5,7 @@ add_library(seedlab_cli STATIC ${_cli_srcs} ${SEEDLAB_VERSION_CPP})
 add_dependencies(seedlab_cli seedlab_version_gen)
 target_include_directories(seedlab_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(seedlab_cli
-  PUBLIC seedlab_rigs seedlab_calib seedlab_store seedlab_bench CLI11::CLI11 tomlplusplus::tomlplusplus
+  PUBLIC seedlab_rigs seedlab_liggghts seedlab_calib seedlab_gap seedlab_store seedlab_bench CLI11::CLI11 tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog
   PRIVATE seedlab_options)
 target_compile_definitions(seedlab_cli PRIVATE SEEDLAB_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")

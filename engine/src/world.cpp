@@ -10,6 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "air_drag.hpp"
 #include "bonds.hpp"
 #include "broad_phase.hpp"
 #include "contact_forces.hpp"
@@ -578,6 +579,7 @@ std::expected<void, StepError> World::step() {
   computeContactForces(w);
   if (!w.bonds.empty()) computeBondForces(w);
   accumulateBodyForces(w);
+  applyAirDrag(w);
   w.times.contactForces += since(t0);
 
   t0 = Clock::now();

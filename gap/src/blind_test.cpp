@@ -121,21 +121,29 @@ std::expected<BlindTestResult, std::string> blindTest(const SimulatorFactory& si
     if (!diag) return std::unexpected(diag.error());
     draw.diagnosed = diag->first;
     draw.fittedStrength = diag->second;
-    draw.strengthError = std::abs(draw.fittedStrength - draw.hiddenParams[0]) / std::abs(draw.hiddenParams[0]);
     if (draw.diagnosed == draw.hidden) ++hits;
-    errors.push_back(std::isfinite(draw.strengthError) ? draw.strengthError : 1e9);
+    // A switch (an effect without parameters) has no strength to recover.
+    if (!draw.hiddenParams.empty()) {
+      draw.strengthError = std::abs(draw.fittedStrength - draw.hiddenParams[0]) / std::abs(draw.hiddenParams[0]);
+      errors.push_back(std::isfinite(draw.strengthError) ? draw.strengthError : 1e9);
+    } else {
+      draw.strengthError = std::numeric_limits<double>::quiet_NaN();
+    }
     auto it = std::find(out.effectNames.begin(), out.effectNames.end(), draw.diagnosed);
     out.confusion[ei][static_cast<std::size_t>(it - out.effectNames.begin())] += 1;
     out.draws.push_back(draw);
+    if (options.onDraw) options.onDraw(out.draws.back(), d);
   }
   out.top1Accuracy = static_cast<double>(hits) / draws;
-  out.medianStrengthError = quantile(errors, 0.5);
+  out.medianStrengthError = errors.empty() ? std::numeric_limits<double>::quiet_NaN() : quantile(errors, 0.5);
+  out.strengthDraws = static_cast<int>(errors.size());
   return out;
 }
 
 std::string BlindTestResult::text() const {
-  std::string s = fmt::format("top-1 accuracy: {:.2f}\nmedian strength error: {:.3f}\ndraws: {}\n", top1Accuracy,
-                              medianStrengthError, draws.size());
+  std::string s = fmt::format("top-1 accuracy: {:.2f}\nmedian strength error: {:.3f} (over the {} draws of effects with a "
+                              "strength parameter)\ndraws: {}\n",
+                              top1Accuracy, medianStrengthError, strengthDraws, draws.size());
   s += "confusion matrix (rows: hidden effect, columns: diagnosed effect)\n";
   std::size_t w = 6;
   for (const auto& n : effectNames) w = std::max(w, n.size());
@@ -153,14 +161,16 @@ std::string BlindTestResult::text() const {
 nlohmann::json BlindTestResult::toJson() const {
   nlohmann::json j;
   j["top1_accuracy"] = top1Accuracy;
-  j["median_strength_error"] = medianStrengthError;
+  j["median_strength_error"] = std::isfinite(medianStrengthError) ? nlohmann::json(medianStrengthError) : nlohmann::json(nullptr);
+  j["strength_draws"] = strengthDraws;
   j["effects"] = effectNames;
   j["confusion"] = confusion;
   j["draws"] = nlohmann::json::array();
   for (const auto& d : draws)
     j["draws"].push_back({{"hidden", d.hidden}, {"hidden_params", d.hiddenParams}, {"diagnosed", d.diagnosed},
                           {"fitted_strength", std::isfinite(d.fittedStrength) ? nlohmann::json(d.fittedStrength) : nlohmann::json(nullptr)},
-                          {"strength_error", d.strengthError}, {"lab_file", d.labFile}});
+                          {"strength_error", std::isfinite(d.strengthError) ? nlohmann::json(d.strengthError) : nlohmann::json(nullptr)},
+                          {"lab_file", d.labFile}});
   return j;
 }
 

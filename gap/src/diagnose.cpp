@@ -321,7 +321,8 @@ std::expected<EffectFit, std::string> fitIn(Session& s, const std::vector<std::s
   }
   fit.penalty = before.total > 0.0 ? inc / before.total : 0.0;
   int effectParams = 0;
-  for (const auto* e : lay.effects) effectParams += static_cast<int>(e->params.size());
+  // A switch (an effect without parameters) is a model choice: it is charged as one parameter.
+  for (const auto* e : lay.effects) effectParams += std::max(1, static_cast<int>(e->params.size()));
   fit.score = fit.explained - s.opt.rigPenalty * fit.penalty -
               (before.total > 0.0 ? s.opt.paramPenalty * effectParams / before.total : 0.0);
   bootstrap(s.lab, baselineSim, before, fit.sim, fit.after, s.opt.bootstrap, fitSeed ^ 0xb007ULL, &fit.explainedLo,
@@ -346,7 +347,7 @@ std::vector<ConfusablePair> findConfusable(Session& s, const std::vector<EffectF
   // parameters) are candidates; their changes are measured from the recalibrated baseline, so
   // that the shared recalibration does not make every pair look collinear.
   auto helps = [&](const EffectFit& f) {
-    const double k = static_cast<double>(s.cat.find(f.effects.front())->params.size());
+    const double k = std::max(1.0, static_cast<double>(s.cat.find(f.effects.front())->params.size()));
     return refit.after.total - f.after.total > std::max(s.opt.paramPenalty, 1.0) * k;
   };
   const std::vector<SimResult>& baselineSim = refit.sim;
@@ -576,7 +577,8 @@ std::expected<DiagnosisResult, std::string> diagnose(const Simulator& sim, const
           }
         }
         const double gain = r.best.after.total - bestNext->after.total;
-        const double need = options.greedyMinGainPerParam * static_cast<double>(catalogue.find(added)->params.size());
+        const double need =
+            options.greedyMinGainPerParam * std::max(1.0, static_cast<double>(catalogue.find(added)->params.size()));
         const bool ok = gain > need;
         r.greedySteps.push_back({bestNext->effects, bestNext->after.total, bestNext->explained, ok});
         if (!ok) break;

@@ -46,8 +46,17 @@ std::string Model::label() const {
 
 namespace {
 
-bool allowedKey(const std::string& k) {
-  for (const char* p : {"engine.", "particles.", "instrument.", "rig.", "run."})
+// Settings of the model: the engine, the particles (seed.*, material.*, interaction.*), the
+// instruments (camera.*, tilt.* ...) and the rig set-up. Never a rig's output. "RIG:key" scopes a
+// key to one rig.
+bool allowedKey(std::string k) {
+  if (auto colon = k.find(':'); colon != std::string::npos) {
+    const std::string rig = k.substr(0, colon);
+    if (std::find(knownRigs().begin(), knownRigs().end(), rig) == knownRigs().end()) return false;
+    k = k.substr(colon + 1);
+  }
+  for (const char* p : {"engine.", "particles.", "instrument.", "rig.", "run.", "seed.", "material.", "interaction.",
+                        "camera.", "drop.", "tilt.", "ramp.", "piling.", "shear.", "fit."})
     if (k.rfind(p, 0) == 0 && k.size() > std::string(p).size()) return true;
   return false;
 }
@@ -93,7 +102,6 @@ std::expected<EffectCatalogue, std::string> effectCatalogueFromJson(const nlohma
     const std::string w = where + " (" + e.name + ")";
     if (e.name.empty()) return std::unexpected(where + ": field 'name' is empty");
     if (!names.insert(e.name).second) return std::unexpected(w + ": field 'name': duplicate effect");
-    if (e.params.empty()) return std::unexpected(w + ": field 'params': an effect needs at least one parameter (its strength)");
     if (e.rigs.empty()) return std::unexpected(w + ": field 'rigs' is empty");
     for (const auto& r : e.rigs)
       if (std::find(knownRigs().begin(), knownRigs().end(), r) == knownRigs().end())
@@ -110,7 +118,9 @@ std::expected<EffectCatalogue, std::string> effectCatalogueFromJson(const nlohma
       return std::unexpected(w + ": field 'config' must be a non-empty object of configuration keys");
     for (const auto& [k, v] : e.configKeys.items()) {
       if (!allowedKey(k))
-        return std::unexpected(fmt::format("{}: config key '{}' must start with engine., particles., instrument., rig. or run.", w, k));
+        return std::unexpected(fmt::format("{}: config key '{}' must start with engine., particles., instrument., rig., run., "
+                                           "seed., material., interaction., camera., drop., tilt., ramp., piling., shear. "
+                                           "or fit. (a model setting, optionally RIG:key), never a rig's output", w, k));
       if (v.is_string()) {
         const auto s = v.get<std::string>();
         if (!s.empty() && s[0] == '$') {

@@ -52,6 +52,7 @@ const InteractionKey cInteractionKeys[] = {
     {"static_friction", 0.0, 100.0, false, "1", &InteractionParams::staticFriction},
     {"rolling_friction", 0.0, 100.0, false, "1", &InteractionParams::rollingFriction},
     {"jkr_surface_energy_J_m2", 0.0, 1e4, false, "J/m^2", &InteractionParams::surfaceEnergy},
+    {"rolling_damping", 0.0, 100.0, false, "1", &InteractionParams::rollingDamping},
 };
 
 struct BondKey {
@@ -109,6 +110,8 @@ ParamSchema engineSchema() {
   s.choice("engine.rolling_model", "constant_torque", {"none", "constant_torque", "epsd"},
            "rolling resistance: none, EDEM type A (constant torque) or type C (EPSD)");
   s.boolean("engine.tensile_clipping", false, "clip the normal force at zero (physics.md 1.2)");
+  s.real("engine.air_drag_cd", 0.0, 0.0, 10.0, "1", "air drag coefficient Cd of every moving body, F = 1/2 rho Cd A v^2 (0 = no drag)");
+  s.real("engine.air_density_kg_m3", 1.204, 0.0, 1e4, "kg/m^3", "air density of the drag");
   return s;
 }
 
@@ -171,6 +174,15 @@ std::expected<particles::MaterialDb, std::string> loadMaterials(const ParamSet& 
       if (auto r = db->setInteraction(a, b, *p); !r) return std::unexpected(fmt::format("{}: {}", key, r.error()));
     }
   }
+  // engine.rolling_model other than the default replaces every pair's rolling law.
+  if (params.has("engine.rolling_model") && params.text("engine.rolling_model") != "constant_torque") {
+    const std::string rm = params.text("engine.rolling_model");
+    for (const auto& [a, b] : knownPairs())
+      if (auto p = db->interaction(a, b)) {
+        p->rolling = rm == "epsd" ? RollingModel::Epsd : RollingModel::None;
+        if (auto r = db->setInteraction(a, b, *p); !r) return std::unexpected("engine.rolling_model: " + r.error());
+      }
+  }
   if (auto ok = db->validatePairs(particleMaterials, wallMaterials); !ok) return std::unexpected(ok.error());
   return db;
 }
@@ -206,6 +218,11 @@ WorldSettings worldSettings(const ParamSet& p) {
                : cv == "include_damping" ? CoulombVariant::IncludeDamping
                                          : CoulombVariant::ElasticOnly;
   if (p.has("engine.tensile_clipping")) ws.tensileClipping = p.boolean("engine.tensile_clipping");
+  if (p.has("engine.air_drag_cd")) {
+    ws.airDragCd = p.real("engine.air_drag_cd");
+    ws.airDrag = ws.airDragCd > 0.0;
+  }
+  if (p.has("engine.air_density_kg_m3")) ws.airDensity = p.real("engine.air_density_kg_m3");
   return ws;
 }
 

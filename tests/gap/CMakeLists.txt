@@ -1,1 +1,1 @@
-seedlab_test(gap_tests DEPS seedlab_gap)
+seedlab_test(gap_tests DEPS seedlab_gap seedlab_rigs)

@@ -32,7 +32,7 @@ BlindTestOptions blindOptions(const EffectCatalogue& cat, const std::string& dir
 }  // namespace
 
 TEST_CASE("blind test, fast version: few hidden draws are named and their strength recovered", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   auto factory = [&cat] { return test::makeSyntheticSimulator(cat); };
   auto r = blindTest(factory, cat, 6, 2024, blindOptions(cat, "seedlab-gap-blind-fast"));
   REQUIRE(r.has_value());
@@ -52,7 +52,7 @@ TEST_CASE("blind test, fast version: few hidden draws are named and their streng
 }
 
 TEST_CASE("blind test over 40 hidden draws: top-1 >= 80 %, median strength error <= 25 %", "[gap][.slow]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   auto factory = [&cat] { return test::makeSyntheticSimulator(cat); };
   auto r = blindTest(factory, cat, 40, 7, blindOptions(cat, "seedlab-gap-blind-40"));
   REQUIRE(r.has_value());
@@ -73,7 +73,7 @@ TEST_CASE("blind test over 40 hidden draws: top-1 >= 80 %, median strength error
 }
 
 TEST_CASE("blind test rejects bad options with a message naming the option", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   auto factory = [&cat] { return test::makeSyntheticSimulator(cat); };
   auto o = blindOptions(cat, "seedlab-gap-blind-bad");
   CHECK(blindTest(factory, cat, 0, 1, o).error().find("draws") != std::string::npos);

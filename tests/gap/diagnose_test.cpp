@@ -51,7 +51,7 @@ Model with(const std::string& effect, std::vector<double> v) {
 }  // namespace
 
 TEST_CASE("where: the gap lies on the rigs the hidden effect touches, with the sign of its physics", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   const auto lab = makeLab(cat, with("air_drag", {1.2}), "where_drag");
   auto d = diagnose(sim, cat, lab, test::syntheticBaseline(), [] { auto o = options(); o.greedy = false; return o; }());
@@ -96,7 +96,7 @@ TEST_CASE("where: the curve segment with the largest gap is named", "[gap]") {
 }
 
 TEST_CASE("history matching: a recalibrated baseline fits; a missing effect makes the gap structural", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   auto o = options();
   o.historySamples = 1500;
@@ -122,7 +122,7 @@ TEST_CASE("history matching: a recalibrated baseline fits; a missing effect make
 }
 
 TEST_CASE("which: the diagnosis names the hidden effect and recovers its strength", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   struct Case { std::string effect; std::vector<double> params; };
   for (const auto& c : {Case{"air_drag", {1.0}}, Case{"bed_roughness", {2.0}}, Case{"moist_adhesion", {0.15}}}) {
@@ -155,7 +155,7 @@ TEST_CASE("which: the diagnosis names the hidden effect and recovers its strengt
 }
 
 TEST_CASE("which: two effects the data cannot tell apart are named, with the rig that separates them", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   // Only the drop tower at one height: plasticity and drag both just lower e.
   std::vector<Quantity> qs;
@@ -182,7 +182,7 @@ TEST_CASE("which: two effects the data cannot tell apart are named, with the rig
 }
 
 TEST_CASE("which: an effect that helps one rig and hurts another is penalised", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   // Hidden moist adhesion raises the tilt friction; bed roughness can raise it too, but it also
   // shortens the ramp distance, which the lab does not show (adhesion's ramp change is small here).
@@ -207,7 +207,7 @@ TEST_CASE("which: an effect that helps one rig and hurts another is penalised", 
 }
 
 TEST_CASE("greedy forward selection finds a combination of two hidden effects", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   Model hidden = test::syntheticBaseline();
   hidden.effects.push_back({"air_drag", {1.2}});
@@ -227,7 +227,7 @@ TEST_CASE("greedy forward selection finds a combination of two hidden effects", 
 }
 
 TEST_CASE("leave-one-rig-out: effects found without the piling box predict it better than the baseline", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   const auto lab = makeLab(cat, with("multi_contact_correction", {0.9}), "loro");
   auto o = options();
@@ -245,7 +245,7 @@ TEST_CASE("leave-one-rig-out: effects found without the piling box predict it be
 }
 
 TEST_CASE("surrogates: fitted on a quadratic surface, validated on held-out real calls", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   int calls = 0;
   const auto sim = test::makeSyntheticSimulator(cat, &calls);
   const auto lab = makeLab(cat, with("bed_roughness", {2.0}), "surrogate");
@@ -266,7 +266,7 @@ TEST_CASE("surrogates: fitted on a quadratic surface, validated on held-out real
 }
 
 TEST_CASE("report: Markdown and JSON with where, which, how far and plot hooks", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   const auto lab = makeLab(cat, with("air_drag", {1.0}), "report");
   auto o = options();
@@ -289,7 +289,7 @@ TEST_CASE("report: Markdown and JSON with where, which, how far and plot hooks",
 }
 
 TEST_CASE("diagnosis refuses bad options with a message naming them", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   const auto lab = makeLab(cat, test::syntheticBaseline(), "bad");
   auto o = options();
@@ -302,7 +302,7 @@ TEST_CASE("diagnosis refuses bad options with a message naming them", "[gap]") {
 }
 
 TEST_CASE("determinism: the same inputs give the same diagnosis, bit for bit", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   const auto sim = test::makeSyntheticSimulator(cat);
   const auto lab = makeLab(cat, with("instrument", {2.0, 100.0}), "determinism");
   auto o = options();

@@ -1,4 +1,5 @@
-// The effect catalogue: the shipped gap/effects.json, its validation and config composition.
+// The effect catalogue: validation and config composition (on the synthetic stand-in's catalogue,
+// tests/gap/synthetic_effects.json; the shipped one is checked in rig_effects_test.cpp).
 #include <catch2/catch.hpp>
 
 #include <set>
@@ -9,8 +10,8 @@
 
 using namespace dem::gap;
 
-TEST_CASE("shipped catalogue: the nine effects of gap.md, with priors, rigs and real config keys", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+TEST_CASE("synthetic catalogue: the nine effects of gap.md, with priors, rigs and config keys", "[gap]") {
+  const auto cat = test::syntheticCatalogue();
   std::set<std::string> names;
   for (const auto& e : cat.effects) names.insert(e.name);
   for (const char* n : {"multi_contact_correction", "shape_fidelity", "size_shape_spread", "bed_plasticity",
@@ -36,7 +37,7 @@ TEST_CASE("shipped catalogue: the nine effects of gap.md, with priors, rigs and 
 }
 
 TEST_CASE("composeConfig substitutes parameters into the effect's config keys", "[gap]") {
-  const auto cat = test::shippedCatalogue();
+  const auto cat = test::syntheticCatalogue();
   Model m = test::syntheticBaseline();
   m.effects.push_back({"air_drag", {0.8}});
   m.effects.push_back({"bed_roughness", {1.5}});

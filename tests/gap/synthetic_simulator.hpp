@@ -161,8 +161,11 @@ inline std::vector<Quantity> syntheticQuantities() {
   return qs;
 }
 
-inline EffectCatalogue shippedCatalogue() {
-  auto c = loadEffectCatalogue(defaultEffectCataloguePath(SEEDLAB_SOURCE_DIR));
+/// The catalogue the stand-in reads: tests/gap/synthetic_effects.json, the design-stage keys of
+/// gap.md (the shipped gap/effects.json names the real rig settings and runs on the real rigs,
+/// tests/gap/rig_effects_test.cpp).
+inline EffectCatalogue syntheticCatalogue() {
+  auto c = loadEffectCatalogue(std::filesystem::path(SEEDLAB_SOURCE_DIR) / "tests" / "gap" / "synthetic_effects.json");
   if (!c) throw std::runtime_error(c.error());
   return *c;
 }

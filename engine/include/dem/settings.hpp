@@ -49,6 +49,9 @@ struct WorldSettings {
   bool bondRawVectors = false;       ///< bonds keep raw global vectors like the EDEM example (physics.md 3 `edem_raw_vectors`)
   JkrVersion jkrVersion = JkrVersion::V1;  ///< physics.md 2.4
   double runawaySpeed = 1e3;         ///< StepError if a body moves faster than this (unit: m/s)
+  bool airDrag = false;              ///< quadratic air drag F = -1/2 rho Cd A |v| v on every moving body (air_drag.cpp)
+  double airDensity = 1.204;         ///< air density rho (unit: kg/m^3; 20 C, 1 atm)
+  double airDragCd = 0.47;           ///< drag coefficient Cd (dimensionless; 0.47 = a sphere at Re 1e3-1e5)
 };
 
 }  // namespace dem

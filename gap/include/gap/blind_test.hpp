@@ -5,6 +5,7 @@
 /// must name the effect and its strength. Generator and diagnoser share nothing but the file.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,8 @@
 #include "gap/diagnose.hpp"
 
 namespace dem::gap {
+
+struct BlindDraw;
 
 /// Settings of the blind test.
 struct BlindTestOptions {
@@ -23,6 +26,7 @@ struct BlindTestOptions {
   std::vector<std::string> effects;   ///< effects to draw from (empty: the whole catalogue)
   DiagnosisOptions diagnosis;         ///< the diagnoser's settings
   std::filesystem::path workDir;      ///< where lab files go (empty: a folder under the system temp dir)
+  std::function<void(const BlindDraw&, int)> onDraw;  ///< called after each draw with it and its index (null: none)
 };
 
 /// One hidden draw.
@@ -31,7 +35,7 @@ struct BlindDraw {
   std::vector<double> hiddenParams;   ///< its hidden parameters
   std::string diagnosed;              ///< top-ranked effect of the blind diagnosis
   double fittedStrength = 0.0;        ///< fitted params[0] of the hidden effect's fit
-  double strengthError = 0.0;         ///< |fitted - hidden| / |hidden| of params[0] (unit: 1)
+  double strengthError = 0.0;         ///< |fitted - hidden| / |hidden| of params[0] (unit: 1; NaN for a switch)
   std::string labFile;                ///< the only thing the diagnoser read
 };
 
@@ -39,7 +43,8 @@ struct BlindDraw {
 struct BlindTestResult {
   std::vector<BlindDraw> draws;          ///< every draw
   double top1Accuracy = 0.0;             ///< fraction of draws whose top effect is the hidden one
-  double medianStrengthError = 0.0;      ///< median strengthError over draws (unit: 1)
+  double medianStrengthError = 0.0;      ///< median strengthError over the draws of effects with parameters (unit: 1; NaN if none)
+  int strengthDraws = 0;                 ///< draws that had a strength to recover
   std::vector<std::string> effectNames;  ///< rows/columns of the confusion matrix
   std::vector<std::vector<int>> confusion;  ///< confusion[hidden][diagnosed] counts
   /// Text: "top-1 accuracy: 0.85", "median strength error: 0.07", then the confusion matrix.

@@ -1,0 +1,245 @@
+// The shipped effect catalogue (gap/effects.json) on the real rigs: every effect maps onto real
+// rig settings of the rigs it declares, and each changes the physics in the expected direction
+// and size (against closed forms where there is one). Quick presets; the frozen-bed run is
+// [.slow] (it settles a soil layer, about 40 s).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "gap/blind_test.hpp"
+#include "gap/diagnose.hpp"
+#include "gap/effects.hpp"
+#include "gap/rig_simulator.hpp"
+#include "rigs/params.hpp"
+#include "rigs/rig.hpp"
+
+using namespace dem;
+using namespace dem::gap;
+
+namespace {
+
+EffectCatalogue realCatalogue() {
+  auto c = loadEffectCatalogue(defaultEffectCataloguePath(SEEDLAB_SOURCE_DIR));
+  if (!c) throw std::runtime_error(c.error());
+  return *c;
+}
+
+RigSimulatorOptions simOptions(bool truth = false) {
+  RigSimulatorOptions o;
+  o.dataDir = std::filesystem::path(SEEDLAB_SOURCE_DIR) / "data";
+  o.jobs = 2;
+  o.defaultReps = 1;
+  o.truth = truth;
+  return o;
+}
+
+/// One rig run with the settings a model gives a quantity (through the catalogue).
+rigs::RigResult runModel(const EffectCatalogue& cat, const Model& m, const Quantity& q) {
+  auto cfg = composeConfig(m, cat);
+  REQUIRE(cfg.has_value());
+  auto over = rigOverrides(*cfg, q);
+  REQUIRE(over.has_value());
+  (*over)["data.materials"] = std::string(SEEDLAB_SOURCE_DIR) + "/data/paper/materials.json";
+  const rigs::RigInfo* info = rigs::findRig(q.rig);
+  REQUIRE(info);
+  auto params = rigs::resolveParams(info->make()->schema(), *over, "test");
+  REQUIRE(params.has_value());
+  const auto dir = std::filesystem::temp_directory_path() / ("seedlab-gap-rig-effects-" + q.rig);
+  std::filesystem::create_directories(dir);
+  auto silent = rigs::Progress::silent();
+  rigs::RunContext ctx{.params = *params, .outDir = dir, .dataDir = std::filesystem::path(SEEDLAB_SOURCE_DIR) / "data",
+                       .progress = &silent, .stop = nullptr};
+  auto r = info->make()->run(ctx);
+  std::filesystem::remove_all(dir);
+  INFO((r ? std::string() : r.error()));
+  REQUIRE(r.has_value());
+  return *r;
+}
+
+double mean(const Simulator& sim, const Model& m, const Quantity& q) { return sim(m, {q}, 1).front().mean; }
+
+}  // namespace
+
+TEST_CASE("shipped catalogue: at least seven effects, each set on real settings of every rig it declares", "[gap][rigs]") {
+  const auto cat = realCatalogue();
+  CHECK(cat.effects.size() >= 7);
+  CHECK(cat.find("bed_plasticity") == nullptr);  // needs a hysteretic contact law the engine lacks
+  for (const auto& e : cat.effects) {
+    INFO(e.name);
+    Model m;
+    std::vector<double> mid;
+    for (const auto& p : e.params) mid.push_back(p.fromUnit(0.5));
+    m.effects.emplace_back(e.name, mid);
+    auto cfg = composeConfig(m, cat);
+    REQUIRE(cfg.has_value());
+    for (const auto& rig : e.rigs) {
+      INFO(rig);
+      const Quantity q = canonicalQuantity(rig, "soybean");
+      auto with = rigOverrides(*cfg, q);
+      auto without = rigOverrides(nlohmann::json::object(), q);
+      REQUIRE(with.has_value());
+      REQUIRE(without.has_value());
+      CHECK(*with != *without);  // the effect changes this rig's settings
+      auto params = rigs::resolveParams(rigs::findRig(rig)->make()->schema(), *with, "effect " + e.name);
+      INFO((params ? std::string() : params.error()));
+      CHECK(params.has_value());
+    }
+  }
+  SECTION("a key no rig has is refused, naming it") {
+    auto r = rigOverrides({{"engine.warp_drive", true}}, canonicalQuantity("drop_tower", "soybean"));
+    REQUIRE_FALSE(r.has_value());
+    CHECK(r.error().find("engine.warp_drive") != std::string::npos);
+  }
+  SECTION("{seed}, RIG:key and conditions") {
+    auto r = rigOverrides({{"interaction.{seed}-soil.restitution", 0.3}, {"tilting_box:camera.fps", 25.0}},
+                          {"drop_tower", "red_bean", "drop_height=400mm", "restitution", "1"});
+    REQUIRE(r.has_value());
+    CHECK((*r)["interaction.red_bean-soil.restitution"] == 0.3);
+    CHECK_FALSE(r->contains("camera.fps"));
+    CHECK((*r)["drop.height_m"].get<double>() == Approx(0.4));
+    CHECK((*r)["run.seed_kind"] == "red_bean");
+  }
+}
+
+TEST_CASE("air drag: the drop's impact speed and rebound apex follow the closed forms of quadratic drag", "[gap][rigs]") {
+  // A 6 mm sphere (soybean's material, 1370 kg/m^3) from H1 = 0.5 m with Cd = 1.5: k = rho_air Cd A / (2 m).
+  // Fall: v1^2 = g/k (1 - exp(-2 k H1)); rise from u: h2 = ln(1 + k u^2 / g) / (2 k).
+  const auto cat = realCatalogue();
+  const Quantity q{"drop_tower", "sphere", "drop_height=500mm", "restitution", "1"};
+  Model dragged;
+  dragged.effects.push_back({"air_drag", {1.5}});
+  const auto r0 = runModel(cat, Model{}, q);
+  const auto r1 = runModel(cat, dragged, q);
+  const double g = 9.81, h1 = 0.5, r = 0.003, rhoS = 1370.0, rhoAir = 1.204, cd = 1.5;
+  const double area = std::numbers::pi * r * r, mass = rhoS * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double k = rhoAir * cd * area / (2.0 * mass);
+  const auto& x0 = r0.extra["replicates"][0];
+  const auto& x1 = r1.extra["replicates"][0];
+  const double v0 = -x0["vz_before_m_s"].get<double>(), v1 = -x1["vz_before_m_s"].get<double>();
+  CHECK(v0 == Approx(std::sqrt(2.0 * g * h1)).epsilon(0.003));
+  CHECK(v1 == Approx(std::sqrt(g / k * (1.0 - std::exp(-2.0 * k * h1)))).epsilon(0.003));
+  // The apex: the contact's own velocity ratio e (from the engine) launches u = e v1; drag lowers
+  // the apex below the drag-free flight e^2 v1^2 / (2 g) by the closed-form amount within 5 %.
+  const double e = x1["e_truth_velocity_ratio"].get<double>();
+  const double u = e * v1;
+  const double free = u * u / (2.0 * g);
+  const double closed = std::log(1.0 + k * u * u / g) / (2.0 * k);
+  const double h2 = x1["H2_truth_mm"].get<double>() * 1e-3;
+  CHECK((free - h2) == Approx(free - closed).epsilon(0.05));
+  // And against the drag-free run: the apex is lower by several percent.
+  CHECK(h2 < 0.95 * x0["H2_truth_mm"].get<double>() * 1e-3);
+}
+
+TEST_CASE("instrument: a lower camera frame rate biases H2 low, by g dt^2 / 24 on average over the frame phase", "[gap][rigs]") {
+  // The apex falls at a uniformly distributed offset tau in [-dt/2, dt/2] from the nearest frame:
+  // the camera reads H2 - g tau^2 / 2, on average g dt^2 / 24 low (at most g dt^2 / 8).
+  const auto cat = realCatalogue();
+  auto sim = makeRigSimulator(cat, simOptions());
+  const Quantity q{"drop_tower", "sphere", "", "restitution", "1"};
+  const double h1 = 0.2, fps = 100.0, dt = 1.0 / fps;
+  const double h2Fast = std::pow(mean(sim, Model{}, q), 2) * h1;  // 500 fps
+  double loss = 0.0, worst = 0.0;
+  const int phases = 4;
+  for (int k = 0; k < phases; ++k) {
+    Model slow;
+    slow.baseParams["drop_tower:camera.phase_s"] = (k + 0.5) * dt / phases;
+    slow.effects.push_back({"instrument", {fps, 0.001}});
+    const double l = h2Fast - std::pow(mean(sim, slow, q), 2) * h1;
+    loss += l / phases;
+    worst = std::max(worst, l);
+  }
+  INFO("mean loss " << loss * 1e3 << " mm, expected " << 9.81 * dt * dt / 24.0 * 1e3 << " mm");
+  CHECK(loss > 0.0);
+  CHECK(worst <= 9.81 * dt * dt / 8.0 + 0.3e-3);  // + a camera pixel (the 500 fps reading's own error)
+  CHECK(loss == Approx(9.81 * dt * dt / 24.0).margin(0.3e-3));
+}
+
+TEST_CASE("multi-contact correction brings a 9-sphere seed's rebound towards the single sphere's", "[gap][rigs]") {
+  // The soybean (9 spheres) laid flat (fixed orientation), so that several of its spheres hit the
+  // bed at once; the check sphere has the same seed-soil restitution 0.25 as a single contact.
+  const auto cat = realCatalogue();
+  auto sim = makeRigSimulator(cat, simOptions(true));
+  Model flat;
+  flat.baseParams["seed.orientation"] = "fixed";
+  Model corrected = flat;
+  corrected.effects.push_back({"multi_contact_correction", {}});
+  const double single = mean(sim, flat, {"drop_tower", "sphere", "", "restitution", "1"});
+  const double none = mean(sim, flat, {"drop_tower", "soybean", "", "restitution", "1"});
+  const double avg = mean(sim, corrected, {"drop_tower", "soybean", "", "restitution", "1"});
+  INFO("single " << single << ", 9 spheres " << none << ", corrected " << avg);
+  CHECK(std::abs(avg - single) < std::abs(none - single));
+}
+
+TEST_CASE("moist adhesion lowers the rebound and raises the tilt friction", "[gap][rigs][.slow]") {
+  // The drop's change is below one camera pixel of H2 at this surface energy: compared on the
+  // engine-state truth.
+  const auto cat = realCatalogue();
+  auto sim = makeRigSimulator(cat, simOptions());
+  auto truth = makeRigSimulator(cat, simOptions(true));
+  Model wet;
+  wet.effects.push_back({"moist_adhesion", {0.002}});
+  CHECK(mean(truth, wet, {"drop_tower", "sphere", "", "restitution", "1"}) <
+        mean(truth, Model{}, {"drop_tower", "sphere", "", "restitution", "1"}));
+  CHECK(mean(sim, wet, {"tilting_box", "soybean", "", "static_friction", "1"}) >
+        mean(sim, Model{}, {"tilting_box", "soybean", "", "static_friction", "1"}));
+}
+
+TEST_CASE("rolling model and shape fidelity change how far a seed rolls off the ramp", "[gap][rigs]") {
+  // EPSD rolling (type C) adds a viscous rolling damper to the same plastic torque limit: the
+  // seed loses more energy per revolution and stops sooner. More spheres per seed smooth the
+  // lobed surface of the 9-sphere fill: fewer lobe impacts per revolution, a longer roll.
+  const auto cat = realCatalogue();
+  auto sim = makeRigSimulator(cat, simOptions());
+  const Quantity q{"ramp_45", "soybean", "", "distance", "mm"};
+  Model base;
+  base.baseParams["run.reps"] = 3;
+  Model epsd = base, smooth = base;
+  epsd.effects.push_back({"rolling_model", {0.7}});
+  smooth.effects.push_back({"shape_fidelity", {30.0}});
+  const double s0 = mean(sim, base, q), sE = mean(sim, epsd, q), sS = mean(sim, smooth, q);
+  INFO("constant torque " << s0 << " mm, epsd " << sE << " mm, 30 spheres " << sS << " mm");
+  CHECK(sE < 0.8 * s0);
+  CHECK(sS > s0);
+}
+
+TEST_CASE("bed roughness: a frozen particle bed shortens the roll", "[gap][rigs][.slow]") {
+  const auto cat = realCatalogue();
+  auto sim = makeRigSimulator(cat, simOptions());
+  const Quantity q{"ramp_45", "soybean", "", "distance", "mm"};
+  Model base;
+  base.baseParams["run.reps"] = 3;
+  Model rough = base;
+  rough.effects.push_back({"bed_roughness", {}});
+  CHECK(mean(sim, rough, q) < 0.8 * mean(sim, base, q));
+}
+
+TEST_CASE("blind test on the real drop tower: hidden air drag or frame rate, named from the lab file", "[gap][rigs]") {
+  const auto cat = realCatalogue();
+  BlindTestOptions o;
+  o.quantities = {{"drop_tower", "sphere", "", "restitution", "1"},
+                  {"drop_tower", "sphere", "drop_height=500mm", "restitution", "1"}};
+  o.replicates = 3;
+  o.measurementCv = 0.005;
+  o.effects = {"air_drag", "instrument"};
+  o.diagnosis.fitBudget = 6;
+  o.diagnosis.fitStarts = 1;
+  o.diagnosis.historySamples = 0;
+  o.diagnosis.bootstrap = 0;
+  o.diagnosis.parameterErrors = false;
+  o.diagnosis.refitBaseline = false;
+  o.diagnosis.useSurrogates = true;
+  o.diagnosis.surrogateValidationCalls = 1;
+  o.diagnosis.simReplicates = 1;
+  o.workDir = std::filesystem::temp_directory_path() / "seedlab-gap-blind-rig-test";
+  auto stats = std::make_shared<RigSimulatorStats>();
+  auto r = blindTest(rigSimulatorFactory(cat, simOptions(), stats, true), cat, 2, 5, o);
+  REQUIRE(r.has_value());
+  INFO(r->text());
+  CHECK(r->draws.size() == 2);
+  CHECK(r->top1Accuracy >= 0.5);
+  CHECK(r->text().find("top-1 accuracy: ") != std::string::npos);
+  std::filesystem::remove_all(o.workDir);
+}
