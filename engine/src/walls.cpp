@@ -243,6 +243,39 @@ double wallGap(const WallData& w, const Vec3& centre, double radius, double reac
   return best;
 }
 
+std::string servoSettingsError(const ServoSettings& s) {
+  if (!(s.axis.norm() > 0.0)) return "axis must be non-zero";
+  if (!std::isfinite(s.targetForce)) return "targetForce must be finite";
+  switch (s.mode) {
+    case ServoMode::Velocity:
+      if (!(s.gain > 0.0) || !(s.maxSpeed > 0.0)) return "gain and maxSpeed must be > 0 (mode Velocity)";
+      break;
+    case ServoMode::DeadWeight:
+      if (!(s.mass > 0.0) || !std::isfinite(s.mass)) return "mass must be > 0 (mode DeadWeight)";
+      break;
+  }
+  return {};
+}
+
+void advanceServo(WallData& w, double dt) {
+  if (!w.servo) return;
+  const ServoSettings& s = *w.servo;
+  const double err = w.load.force.dot(s.axis) - s.targetForce;
+  double v = 0.0;
+  switch (s.mode) {
+    case ServoMode::Velocity:
+      v = std::clamp(s.gain * err, -s.maxSpeed, s.maxSpeed);
+      break;
+    case ServoMode::DeadWeight:
+      // Free along the axis: m v' = F.axis - W; the pose follows with the new velocity
+      // (symplectic Euler, the leapfrog of the particles' half steps).
+      v = w.state.velocity.dot(s.axis) + dt * err / s.mass;
+      break;
+  }
+  w.state.velocity = v * s.axis;
+  w.state.pose.translation() += w.state.velocity * dt;
+}
+
 StlMesh makeTriangleMesh(const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& triangles) {
   StlMesh m;
   m.triangles = std::make_shared<btTriangleMesh>(true, false);

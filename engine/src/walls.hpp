@@ -58,6 +58,13 @@ inline Vec3 wallPointVelocity(const WallState& s, const Vec3& x) {
   return s.velocity + s.angularVelocity.cross(x - s.pose.translation());
 }
 
+/// Empty if the servo settings are usable, else what is wrong with them (names the field).
+std::string servoSettingsError(const ServoSettings& s);
+
+/// Moves a servo wall over one step dt by its ServoSettings::mode, from w.load (the particle
+/// force of the last force pass); sets w.state.velocity and the pose translation.
+void advanceServo(WallData& w, double dt);
+
 /// Triangulates a wall for output (planes as a square of side `planeSize` around the pose origin).
 void triangulateWall(const WallData& w, double planeSize, std::vector<Vec3>& vertices,
                      std::vector<std::array<int, 3>>& triangles);

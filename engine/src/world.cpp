@@ -313,8 +313,7 @@ void World::addKinematicGroup(const std::vector<BodyIndex>& bodies, std::functio
 void World::setWallServo(WallIndex wi, const ServoSettings& s) {
   auto& w = *mImpl;
   WallData& wall = w.walls.at(static_cast<std::size_t>(wi));
-  if (!(s.axis.norm() > 0.0)) throw std::invalid_argument("setWallServo: axis must be non-zero");
-  if (!(s.gain > 0.0) || !(s.maxSpeed > 0.0)) throw std::invalid_argument("setWallServo: gain and maxSpeed must be > 0");
+  if (const std::string e = servoSettingsError(s); !e.empty()) throw std::invalid_argument("setWallServo: " + e);
   ServoSettings c = s;
   c.axis.normalize();
   wall.servo = c;
@@ -478,11 +477,7 @@ bool needsRebuild(const WorldImpl& w) {
 void updateWalls(WorldImpl& w, double t, double dt) {
   for (auto& wall : w.walls) {
     if (wall.servo) {
-      const ServoSettings& s = *wall.servo;
-      const double err = wall.load.force.dot(s.axis) - s.targetForce;
-      const double v = std::clamp(s.gain * err, -s.maxSpeed, s.maxSpeed);
-      wall.state.velocity = v * s.axis;
-      wall.state.pose.translation() += wall.state.velocity * dt;
+      advanceServo(wall, dt);
     } else if (wall.def.motion) {
       wall.state = wall.def.motion(t);
     }

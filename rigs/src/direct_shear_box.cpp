@@ -15,14 +15,26 @@
 //   2. bonds (shear.bonds, the soil-soil bond of the interaction set) form at
 //      shear.bond_stage; the platen is put on the sample and servo-controlled to the normal force
 //      sigma A (World::setWallServo, gain = 1 / (k tau) with k = E A / H; an integral term on the
-//      servo target removes the proportional servo's steady lag while the sample dilates);
+//      servo target removes the proportional servo's steady lag);
 //   3. consolidate until the platen stress is within 2 % of the target and the platen still;
-//   4. the lower ring and its base move at shear.speed_m_s up to shear.displacement_m.
-// Instrument: a LoadCell on the upper ring's horizontal force (sampled every
-// shear.load_cell_interval_m of displacement, first-order filter), divided by the nominal area
-// pi R^2 (as the ZJ's proving-ring reading is); the peak = the maximum shear strength.
-// Truth: the exact force holding the upper half (upper ring + platen, x), box-averaged over the
-// same sampling intervals, over the same area; its peak.
+//      then (shear.normal_load = dead_weight, the default) the ZJ's lever and weights take over:
+//      the platen becomes a free rigid body of shear.platen_mass_kg moving along z under the
+//      constant force sigma A and the particle force (engine ServoMode::DeadWeight), and the
+//      sample rests under it for shear.dead_weight_rest_s. A displacement servo lags a soft
+//      dilating sample (error = dilation speed / gain: 15-30 % on the 2.73 MPa Table 6 soil at
+//      0.1 m/s); a dead weight applies sigma A exactly, whatever the platen's speed, and the
+//      platen's load cell departs from it only by the platen's inertia (m z'').
+//      shear.normal_load = servo keeps the servo through the shear stage;
+//   4. the lower ring and its base move at shear.speed_m_s (reached smoothly over
+//      shear.start_ramp_m) up to shear.displacement_m.
+// Normal stress check: the platen's load cell box-averaged over each load cell interval;
+// extra.servo_max_error = max |sigma / target - 1| after shear.normal_stress_settle_m.
+// Instrument: a LoadCell on the horizontal force holding the upper box, i.e. the upper ring plus
+// the loading cap that sits in it (sampled every shear.load_cell_interval_m of displacement,
+// first-order filter), divided by the nominal area pi R^2 (as the ZJ's proving-ring reading is);
+// the peak = the maximum shear strength.
+// Truth: the same exact force (upper ring + platen, x), box-averaged over the same sampling
+// intervals, over the same area; its peak.
 // Quick preset: a 30 mm x 12 mm sample (about 500 particles, D/d = 11) at 0.02 m/s; paper: the
 // ZJ sample 61.8 mm x 20 mm (about 3500 particles) at 0.01 m/s. The lab's ZJ speed is
 // 0.8 mm/min; the speed effect is checked by the test (halving the speed).
@@ -81,6 +93,7 @@ struct ShearRun {
   std::vector<CurvePoint> curve;
   double peakInstrument = 0.0, peakTruth = 0.0, peakDisplacement = 0.0;
   double sigmaMean = 0.0, sigmaRmsDeviation = 0.0, sigmaMaxDeviation = 0.0;  // over the shear phase (Pa)
+  double sigmaMaxSettledDeviation = 0.0;  // max |sampled sigma - load| after shear.normal_stress_settle_m (Pa)
   std::size_t particles = 0;
   double sampleMass = 0.0, settleTime = 0.0, consolidationTime = 0.0, sampleHeight = 0.0;
   double wallSeconds = 0.0;
@@ -91,7 +104,8 @@ struct ShearRun {
 struct ShearSetup {
   double radius, height, speed, displacement, solidFraction, tauServo, servoMaxSpeed;
   double sampleInterval, cellTau, settleMax, consolidateMax;
-  bool bonds, bondsAfterSettle;
+  double platenMass, sigmaSettle, startRamp, deadWeightRest;  // kg, m, m, s
+  bool bonds, bondsAfterSettle, deadWeight;
   std::uint64_t seed;
 };
 
@@ -150,8 +164,20 @@ ParamSchema DirectShearBox::schema() const {
   s.boolean("shear.bonds", true, "form the soil-soil bonds of the interaction set");
   s.choice("shear.bond_stage", "after_consolidation", {"after_settle", "after_consolidation"},
            "when the bonds form: after gravity settling, or after consolidation under the normal load");
+  s.choice("shear.normal_load", "dead_weight", {"dead_weight", "servo"},
+           "how the normal load is held while shearing: dead_weight = a free platen of shear.platen_mass_kg under a "
+           "constant force sigma A (the ZJ's lever and weights); servo = the displacement servo of consolidation "
+           "(gain 1 / (k tau) and an integral term)");
+  s.real("shear.platen_mass_kg", 0.0, 0.0, 100.0, "kg",
+         "inertia of the dead-weight platen (0 = a steel disk of the sample's diameter, 10 mm thick)");
+  s.real("shear.dead_weight_rest_s", 0.03, 0.0, 10.0, "s",
+         "dead_weight: rest under the dead weight after the servo consolidation, before shearing");
+  s.real("shear.start_ramp_m", 0.1e-3, 0.0, 0.1, "m",
+         "the lower ring reaches shear.speed_m_s smoothly over this displacement (0 = a sudden start)");
+  s.real("shear.normal_stress_settle_m", 0.3e-3, 0.0, 0.1, "m",
+         "shear displacement after which the normal stress is checked against its load (servo_max_error)", true);
   s.real("shear.servo_time_constant_s", 0.002, 0.0, 1.0, "s",
-         "servo response time: gain = 1 / (k tau), k = E_soil A / H", true);
+         "consolidation servo response time: gain = 1 / (k tau), k = E_soil A / H", true);
   s.real("shear.servo_max_speed_m_s", 0.1, 0.0, 10.0, "m/s", "platen speed limit", true);
   s.real("shear.load_cell_interval_m", 0.05e-3, 0.0, 0.01, "m", "load cell sampling interval in shear displacement", true);
   s.real("shear.load_cell_time_constant_s", 0.0, 0.0, 10.0, "s",
@@ -317,6 +343,19 @@ std::expected<ShearRun, std::string> shearOnce(RunContext& ctx, const ShearSetup
     if (withinSince >= 0 && world.time() - withinSince > 0.01 && world.time() - tC0 > 0.02) break;
     if (world.stepCount() % 200 == 0) ctx.progress->update(world.time() - tC0, world.stepCount());
   }
+  if (su.deadWeight) {
+    // The lever and weights take over: a constant force on a platen free along z (it keeps the
+    // velocity the servo left it with); the sample comes to rest under it before shearing.
+    ServoSettings dw;
+    dw.mode = ServoMode::DeadWeight;
+    dw.axis = Vec3::UnitZ();
+    dw.targetForce = target;
+    dw.mass = su.platenMass;
+    world.setWallServo(platenWall, dw);
+    const double tD0 = world.time();
+    while (world.time() - tD0 < su.deadWeightRest)
+      if (auto ok = step("consolidating"); !ok) return std::unexpected(ok.error());
+  }
   run.consolidationTime = world.time() - tC0;
   run.sampleHeight = world.wallState(platenWall).pose.translation().z();
   if (!su.bondsAfterSettle) formBonds();
@@ -324,16 +363,29 @@ std::expected<ShearRun, std::string> shearOnce(RunContext& ctx, const ShearSetup
   // 3. Shear: the lower ring and its base move along +x.
   const double t0 = world.time();
   const double v = su.speed;
-  auto lowerMotion = [t0, v](double t) {
+  // Smooth start: the speed rises as v (1 - cos(pi s / T)) / 2 over T = 2 x_ramp / v (the ring
+  // covers x_ramp meanwhile), then stays at v. A sudden start at 1e3 x the lab's speed would
+  // strike the sample and set the dead-weight platen ringing.
+  const double tRamp = 2.0 * su.startRamp / v;
+  auto lowerMotion = [t0, v, tRamp](double t) {
     WallState st;
     const double s = std::max(0.0, t - t0);
-    st.pose.translation() = Vec3(v * s, 0, 0);
-    st.velocity = Vec3(t >= t0 ? v : 0.0, 0, 0);
+    double x = v * s, u = t >= t0 ? v : 0.0;
+    if (s < tRamp) {
+      const double a = std::numbers::pi / tRamp;
+      x = 0.5 * v * (s - std::sin(a * s) / a);
+      u = 0.5 * v * (1.0 - std::cos(a * s));
+    } else if (tRamp > 0.0) {
+      x = 0.5 * v * tRamp + v * (s - tRamp);
+    }
+    st.pose.translation() = Vec3(x, 0, 0);
+    st.velocity = Vec3(u, 0, 0);
     return st;
   };
   world.setWallMotion(lowerWall, lowerMotion);
   world.setWallMotion(baseWall, lowerMotion);
-  const double duration = su.displacement / v;
+  auto normalForce = [&] { return su.deadWeight ? world.wallLoad(platenWall).force.z() : servoUpdate(); };
+  const double duration = su.displacement / v + 0.5 * tRamp;
   const double sampleRate = v / su.sampleInterval;
   LoadCell cell(sampleRate, su.cellTau > 0 ? su.cellTau : 1.0 / sampleRate);
   double truthSum = 0.0, sigmaSum = 0.0, zSum = 0.0;
@@ -342,10 +394,12 @@ std::expected<ShearRun, std::string> shearOnce(RunContext& ctx, const ShearSetup
   long long sigmaTotalN = 0;
   ctx.progress->start(fmt::format("direct_shear {:.0f} kPa rep {}: shearing", loadPa * 1e-3, rep + 1), duration);
   while (world.time() - t0 < duration) {
-    if (auto ok = step(fmt::format("shearing {:.2f} mm", (world.time() - t0) * v * 1e3)); !ok)
+    if (auto ok = step(fmt::format("shearing {:.2f} mm", world.wallState(lowerWall).pose.translation().x() * 1e3)); !ok)
       return std::unexpected(ok.error());
-    const double f = servoUpdate();
+    const double f = normalForce();
     const double ts = world.time() - t0;
+    // The proving ring holds the upper box, and the loading cap sits inside it: the cap's
+    // horizontal (friction) force reaches the proving ring through the box.
     const double fUpper = world.wallLoad(upperWall).force.x();
     const double fHold = fUpper + world.wallLoad(platenWall).force.x();
     truthSum += fHold;
@@ -356,9 +410,9 @@ std::expected<ShearRun, std::string> shearOnce(RunContext& ctx, const ShearSetup
     sigmaTotal += f;
     sigmaTotalSq += f * f;
     ++sigmaTotalN;
-    if (cell.update(ts, fUpper)) {
+    if (cell.update(ts, fHold)) {
       CurvePoint cp;
-      cp.displacement = v * ts;
+      cp.displacement = world.wallState(lowerWall).pose.translation().x();
       cp.tauInstrument = cell.last() / area;
       cp.tauTruth = truthSum / static_cast<double>(truthN) / area;
       cp.sigma = sigmaSum / static_cast<double>(sigmaN) / area;
@@ -369,6 +423,8 @@ std::expected<ShearRun, std::string> shearOnce(RunContext& ctx, const ShearSetup
       if (cp.tauInstrument > run.peakInstrument) run.peakInstrument = cp.tauInstrument, run.peakDisplacement = cp.displacement;
       run.peakTruth = std::max(run.peakTruth, cp.tauTruth);
       run.sigmaMaxDeviation = std::max(run.sigmaMaxDeviation, std::abs(cp.sigma - loadPa));
+      if (cp.displacement > su.sigmaSettle)
+        run.sigmaMaxSettledDeviation = std::max(run.sigmaMaxSettledDeviation, std::abs(cp.sigma - loadPa));
     }
     if (world.stepCount() % 200 == 0) ctx.progress->update(ts, world.stepCount());
   }
@@ -379,7 +435,7 @@ std::expected<ShearRun, std::string> shearOnce(RunContext& ctx, const ShearSetup
   run.sigmaRmsDeviation = std::sqrt(var + (sigmaTotal / n - target) * (sigmaTotal / n - target)) / area;
   {
     auto vw = world.view();
-    const double xLow = v * duration;
+    const double xLow = world.wallState(lowerWall).pose.translation().x();
     for (std::size_t b = 0; b < vw.bodies.size(); ++b) {
       const Vec3& x = vw.bodies.position[b];
       const bool inUpper = std::hypot(x.x(), x.y()) < r + 1e-3 && x.z() > 0.5 * h - 2e-3;
@@ -419,6 +475,16 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
   su.consolidateMax = p.real("shear.consolidation_max_s");
   su.bonds = p.boolean("shear.bonds");
   su.bondsAfterSettle = p.text("shear.bond_stage") == "after_settle";
+  su.deadWeight = p.text("shear.normal_load") == "dead_weight";
+  su.sigmaSettle = p.real("shear.normal_stress_settle_m");
+  su.startRamp = p.real("shear.start_ramp_m");
+  su.deadWeightRest = p.real("shear.dead_weight_rest_s");
+  if (su.startRamp >= su.displacement)
+    return std::unexpected(fmt::format("shear.start_ramp_m = {} m: must be below shear.displacement_m = {} m",
+                                       su.startRamp, su.displacement));
+  if (su.sigmaSettle >= su.displacement)
+    return std::unexpected(fmt::format("shear.normal_stress_settle_m = {} m: must be below shear.displacement_m = {} m",
+                                       su.sigmaSettle, su.displacement));
   if (2 * su.radius < 4 * 3.0e-3)
     return std::unexpected(fmt::format("shear.diameter_m = {} m is below 4 particle sizes (12 mm)", 2 * su.radius));
   const auto loads = p.realList("shear.normal_loads_kPa");
@@ -432,6 +498,11 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
   auto db = loadMaterials(p, {"soil"}, {"steel"});
   if (!db) return std::unexpected(db.error());
   const Material soil = *db->material("soil");
+  {
+    const double steelDensity = db->material("steel")->density;
+    su.platenMass = p.real("shear.platen_mass_kg") > 0 ? p.real("shear.platen_mass_kg")
+                                                       : steelDensity * std::numbers::pi * su.radius * su.radius * 0.01;
+  }
   // Smallest element sphere of the soil templates at the smallest size.
   double minR = 1e300;
   for (auto shape : particles::cSoilShapes) {
@@ -491,6 +562,7 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
                       {"normal_stress_error_pct", 100.0 * (r.sigmaMean - r.load) / r.load},
                       {"normal_stress_rms_deviation_pct", 100.0 * r.sigmaRmsDeviation / r.load},
                       {"normal_stress_max_sampled_deviation_pct", 100.0 * r.sigmaMaxDeviation / r.load},
+                      {"servo_max_error", r.sigmaMaxSettledDeviation / r.load},
                       {"particles", r.particles},
                       {"sample_mass_g", r.sampleMass * 1e3},
                       {"sample_height_after_consolidation_mm", r.sampleHeight * 1e3},
@@ -502,17 +574,19 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
   }
   for (double l : loads) {
     Series pk, pt;
-    double secs = 0.0;
+    double secs = 0.0, servoErr = 0.0;
     for (const auto& r : runs)
       if (std::abs(r.load * 1e-3 - l) < 1e-9) {
         pk.values.push_back(r.peakInstrument * 1e-3);
         pt.values.push_back(r.peakTruth * 1e-3);
         secs += r.wallSeconds;
+        servoErr = std::max(servoErr, r.sigmaMaxSettledDeviation / r.load);
       }
     perLoad.push_back({{"normal_load_kPa", l},
                        {"peak_mean_kPa", pk.mean()},
                        {"peak_sd_kPa", pk.sd()},
                        {"peak_truth_mean_kPa", pt.mean()},
+                       {"servo_max_error", servoErr},
                        {"wall_seconds", secs}});
   }
   auto fitJson = [](const std::expected<MohrCoulombFit, std::string>& f) -> nlohmann::json {
@@ -559,8 +633,21 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
       {"steel", {{"density_kg_m3", steel.density}, {"shear_modulus_Pa", steel.shearModulus}, {"poisson", steel.poisson}}}};
   result.extra["interactions"] = {{"soil-soil", interJson(ss)}, {"soil-steel", interJson(sw)}};
   result.extra["bonds"] = {{"enabled", su.bonds && ss.bond.has_value()}, {"stage", p.text("shear.bond_stage")}};
-  result.extra["servo"] = {{"time_constant_s", su.tauServo}, {"max_speed_m_s", su.servoMaxSpeed},
-                           {"law", "engine proportional servo + integral term on its target (tau_i = 10 tau)"}};
+  result.extra["servo"] = {
+      {"time_constant_s", su.tauServo},
+      {"max_speed_m_s", su.servoMaxSpeed},
+      {"consolidation_law", "engine proportional servo + integral term on its target (tau_i = 10 tau)"},
+      {"shear_law", su.deadWeight ? "dead weight: free platen, m z'' = F_particles - sigma A (engine ServoMode::DeadWeight)"
+                                  : "engine proportional servo + integral term on its target (tau_i = 10 tau)"},
+      {"platen_mass_kg", su.deadWeight ? nlohmann::json(su.platenMass) : nlohmann::json(nullptr)},
+      {"settle_displacement_mm", su.sigmaSettle * 1e3}};
+  {
+    // max |sigma / target - 1| over the shear stage after the settling displacement, per load
+    // (sigma: the platen's load cell box-averaged over each sampling interval).
+    nlohmann::json e = nlohmann::json::object();
+    for (const auto& pl : perLoad) e[fmt::format("{:g}", pl["normal_load_kPa"].get<double>())] = pl["servo_max_error"];
+    result.extra["servo_max_error"] = e;
+  }
   result.extra["preset_values"] = {{"shear.diameter_m", 2 * su.radius}, {"shear.height_m", su.height},
                                    {"shear.speed_m_s", su.speed}};
   result.extra["video_frames"] = film.framesWritten();

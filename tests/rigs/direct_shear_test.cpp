@@ -1,8 +1,12 @@
-// DirectShearBox on a tiny sample (20 mm x 10 mm, about 200 particles) sheared fast (0.1 m/s, 2 mm):
-// the simulation cases are [.slow] (minutes each on this machine); the servo
-// holds each normal load; a cohesionless assembly has a Mohr-Coulomb intercept indistinguishable
-// from zero (Coulomb friction alone gives tau proportional to sigma); cohesion (JKR + bonds)
-// lifts the intercept; halving the shear speed leaves the peak nearly unchanged (quasi-static).
+// DirectShearBox. Fast cases: the Mohr-Coulomb fit against textbook numbers; the engine's
+// dead-weight platen (ServoMode::DeadWeight) against Newton's second law (free fall under its
+// load: z = z0 - W t^2 / 2m) and against force balance (on a column of spheres its load cell
+// reads W, the floor W + the spheres' weight). Simulation cases on a tiny sample (20 mm x 10 mm,
+// about 200 particles) sheared fast (0.1 m/s, 2 mm) are [.slow] (a minute or more each on this
+// machine): the dead weight holds each normal load within 2 % over the shear stage; a
+// cohesionless assembly has a Mohr-Coulomb intercept indistinguishable from zero (Coulomb
+// friction alone gives tau proportional to sigma); cohesion (JKR + bonds) lifts the intercept;
+// halving the shear speed changes the peak by less than 5 % (quasi-static).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -11,6 +15,9 @@
 #include <filesystem>
 #include <iostream>
 
+#include <btBulletCollisionCommon.h>
+
+#include "dem/world.hpp"
 #include "rigs/direct_shear_box.hpp"
 #include "rigs/params.hpp"
 #include "rigs/progress.hpp"
@@ -30,7 +37,7 @@ nlohmann::json tinySample() {
   return {{"shear.diameter_m", 0.02},     {"shear.height_m", 0.01},
           {"shear.speed_m_s", 0.1},       {"shear.displacement_m", 0.002},
           {"shear.settle_max_s", 0.08},   {"shear.consolidation_max_s", 0.1},
-          {"shear.load_cell_interval_m", 0.05e-3}, {"engine.time_step_fraction", 0.35}};
+          {"shear.load_cell_interval_m", 0.1e-3}, {"engine.time_step_fraction", 0.35}};
 }
 
 std::expected<RigResult, std::string> runShear(nlohmann::json overrides, const std::string& name) {
@@ -72,6 +79,75 @@ TEST_CASE("Mohr-Coulomb fit recovers a known line and its interval", "[rig][shea
   CHECK_FALSE(fitMohrCoulomb({100, 100}, {1, 2}));
 }
 
+TEST_CASE("A dead-weight platen falls freely at W / m and rests on a sphere column with its load cell at W",
+          "[rig][shear][engine]") {
+  using namespace dem;
+  auto plane = [](const Vec3& n, double z, MaterialId m, const char* name) {
+    WallDef d;
+    d.shape = std::make_shared<btStaticPlaneShape>(btVector3(n.x(), n.y(), n.z()), 0.0);
+    d.pose.translation() = Vec3(0, 0, z);
+    d.material = m;
+    d.name = name;
+    return d;
+  };
+  Material mat;
+  mat.name = "seed";
+  mat.density = 1100.0;
+  mat.poisson = 0.3;
+  mat.shearModulus = 1e8 / 2.6;
+  ServoSettings dw;
+  dw.mode = ServoMode::DeadWeight;
+  dw.axis = Vec3::UnitZ();  // the particles push the platen along +z
+  dw.targetForce = 2.0;
+  dw.mass = 0.01;
+  {
+    // No particle in reach: z(t) = z0 - W t^2 / (2 m) (symplectic Euler: t^2 -> t (t + dt)).
+    WorldSettings s;
+    s.timeStep = 1e-5;
+    World w(s);
+    const MaterialId id = w.addMaterial(mat);
+    w.addSphere(Vec3(0, 0, 0.005), 0.004, id);
+    w.addWall(plane(Vec3::UnitZ(), 0.0, id, "floor"));
+    const WallIndex li = w.addWall(plane(-Vec3::UnitZ(), 1.0, id, "platen"));
+    w.setWallServo(li, dw);
+    if (auto ok = w.advance(0.02); !ok) FAIL(ok.error().message);
+    const double t = w.time();
+    const double fall = 1.0 - w.wallState(li).pose.translation().z();
+    CHECK(fall == Approx(dw.targetForce * t * t / (2 * dw.mass)).epsilon(0.01));
+    CHECK(-w.wallState(li).velocity.z() == Approx(dw.targetForce * t / dw.mass).epsilon(1e-6));
+    ServoSettings bad = dw;
+    bad.mass = 0.0;
+    CHECK_THROWS_AS(w.setWallServo(li, bad), std::invalid_argument);
+  }
+  {
+    // On two columns of three spheres: the mean load cell force over 5000 steps is W, and the
+    // floor carries W plus the spheres' weight (the contact damping stills the platen).
+    WorldSettings s;
+    s.timeStep = 2e-6;
+    s.gravity = Vec3(0, 0, -9.81);
+    World w(s);
+    const MaterialId id = w.addMaterial(mat);
+    w.addWall(plane(Vec3::UnitZ(), 0.0, id, "floor"));
+    const double R = 0.004;
+    for (int c = 0; c < 2; ++c)
+      for (int k = 0; k < 3; ++k) w.addSphere(Vec3(0.01 * c, 0, R + 2 * R * k), R, id);
+    const WallIndex li = w.addWall(plane(-Vec3::UnitZ(), 6 * R + 0.0002, id, "platen"));
+    w.setWallServo(li, dw);
+    if (auto ok = w.advance(0.3); !ok) FAIL(ok.error().message);
+    double sum = 0.0, floorSum = 0.0;
+    const int n = 5000;
+    for (int k = 0; k < n; ++k) {
+      REQUIRE(w.step());
+      sum += w.wallLoad(li).force.z();
+      floorSum -= w.wallLoad(0).force.z();
+    }
+    const double weight = 6 * mat.density * 4.0 / 3.0 * M_PI * R * R * R * 9.81;
+    CHECK(sum / n == Approx(dw.targetForce).epsilon(0.005));
+    CHECK(floorSum / n == Approx(dw.targetForce + weight).epsilon(0.005));
+    CHECK(std::abs(w.wallState(li).velocity.z()) < 1e-4);
+  }
+}
+
 TEST_CASE("direct shear: servo holds the load, cohesionless intercept is zero within its 95 % interval",
           "[rig][shear][.slow]") {
   auto o = tinySample();
@@ -80,9 +156,14 @@ TEST_CASE("direct shear: servo holds the load, cohesionless intercept is zero wi
   o["shear.bonds"] = false;
   auto r = runShear(o, "cohesionless");
   if (!r) FAIL(r.error());
+  // The dead weight holds sigma within 2 % in every 0.1 mm (1 ms) window after the first 0.3 mm.
   for (const auto& run : r->extra["runs"]) {
     INFO(run.dump());
-    CHECK(std::abs(run["normal_stress_error_pct"].get<double>()) < 2.0);
+    WARN("[shear servo] " << run["normal_load_kPa"].get<double>() << " kPa: max |sigma/target - 1| = "
+                          << run["servo_max_error"].get<double>() << ", mean error "
+                          << run["normal_stress_error_pct"].get<double>() << " %");
+    CHECK(run["servo_max_error"].get<double>() < 0.02);
+    CHECK(std::abs(run["normal_stress_error_pct"].get<double>()) < 0.5);
   }
   const auto& mc = r->extra["mohr_coulomb"];
   INFO(mc.dump());
@@ -127,7 +208,7 @@ TEST_CASE("direct shear: halving the shear speed changes the peak by less than 5
   if (!slow) FAIL(slow.error());
   const double pf = fast->instrument.values[0], ps = slow->instrument.values[0];
   const double change = std::abs(ps - pf) / pf;
-  std::cout << "[shear speed] peak at 0.1 m/s " << pf << " kPa, at 0.05 m/s " << ps << " kPa, change "
-            << 100 * change << " %\n";
+  WARN("[shear speed] peak at 0.1 m/s " << pf << " kPa, at 0.05 m/s " << ps << " kPa, change " << 100 * change
+                                         << " %");
   CHECK(change < 0.05);
 }

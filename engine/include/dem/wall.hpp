@@ -28,13 +28,28 @@ struct WallState {
   Vec3 angularVelocity = Vec3::Zero();    ///< about pose.translation(), world frame (unit: rad/s)
 };
 
+/// How a servo wall answers the particle force (ServoSettings::mode).
+enum class ServoMode {
+  /// Displacement servo: wall speed along axis = clamp(gain * (F.axis - targetForce), +-maxSpeed).
+  Velocity,
+  /// Dead weight: the wall is a free rigid body of `mass` moving along `axis` only, loaded by the
+  /// constant force -targetForce * axis (a lever and weights, as in the ZJ direct shear box)
+  /// and by the particle force: mass * x'' = F.axis - targetForce (symplectic Euler each step,
+  /// from the load of the previous force pass). targetForce is the whole dead load (the wall's
+  /// own weight included: gravity is not applied to the wall separately); gain and maxSpeed are
+  /// not used. The velocity the wall has when the mode is set (e.g. from a Velocity servo) is kept.
+  DeadWeight
+};
+
 /// Servo control: the wall moves along `axis` so that (force of the particles on the wall) . axis
-/// approaches targetForce. Wall speed along axis = clamp(gain * (F.axis - targetForce), +-maxSpeed).
+/// approaches targetForce, by the law of `mode`.
 struct ServoSettings {
+  ServoMode mode = ServoMode::Velocity;
   Vec3 axis = Vec3::UnitZ();   ///< unit direction of motion (normalised by the engine)
   double targetForce = 0.0;    ///< (unit: N)
-  double gain = 1e-3;          ///< (unit: m/(N s))
-  double maxSpeed = 0.1;       ///< (unit: m/s)
+  double gain = 1e-3;          ///< Velocity only (unit: m/(N s)), > 0
+  double maxSpeed = 0.1;       ///< Velocity only (unit: m/s), > 0
+  double mass = 0.0;           ///< DeadWeight only: the wall's inertia along axis (unit: kg), > 0
 };
 
 /// Definition of one wall.
