@@ -14,6 +14,7 @@
 
 #include "cli/config_loader.hpp"
 #include "cli/paths.hpp"
+#include "liggghts/rigs.hpp"
 #include "rigs/rig.hpp"
 #include "rigs/run_pipeline.hpp"
 #include "store/run_store.hpp"
@@ -51,6 +52,8 @@ struct RunOptions {
   long long threads = -1;
   bool video = false, noVideo = false;
   std::string store;
+  std::string engine = "seedlab";          // seedlab (ours) or liggghts
+  liggghts::LaunchOptions liggghts;        // --np, --mpi-args, --hostfile, --allow-approx
 };
 
 /// Resolves data.materials (empty = the paper's Table 6) and checks that the file exists.
@@ -69,7 +72,15 @@ int runCommand(const RunOptions& o) {
   if (!info)
     return fail(cExitUsage, fmt::format("unknown rig '{}'; available rigs: {} (see 'seedlab rigs')", o.rig, rigNames()));
   auto rig = info->make();
-  auto schema = rig->schema();
+  std::unique_ptr<rigs::Rig> engineRig;  // the rig on another engine (null = ours)
+  if (o.engine == "liggghts") {
+    auto r = liggghts::makeLiggghtsRig(o.rig, o.liggghts);
+    if (!r) return fail(cExitUsage, r.error());
+    engineRig = std::move(*r);
+  } else if (o.engine != "seedlab") {
+    return fail(cExitUsage, fmt::format("--engine '{}': expected seedlab or liggghts", o.engine));
+  }
+  auto schema = engineRig ? engineRig->schema() : rig->schema();
 
   nlohmann::json shortcuts = nlohmann::json::object();
   if (!o.seedKind.empty()) shortcuts["run.seed_kind"] = o.seedKind;
@@ -104,7 +115,7 @@ int runCommand(const RunOptions& o) {
                        .extraFiles = {{"config.toml", toToml(*params)}},
                        .progress = &progress,
                        .stop = &stopFlag()};
-  auto outcome = rigs::executeRun(req);
+  auto outcome = rigs::executeRun(req, std::move(engineRig));
   switch (outcome.status) {
     case store::RunStatus::Done: {
       const auto& r = *outcome.result;
@@ -200,6 +211,12 @@ void registerCommands(CLI::App& app) {
   run->add_flag("--video", ro->video, "write an MP4 (= video.enabled=true)");
   run->add_flag("--no-video", ro->noVideo, "skip the MP4 (= video.enabled=false)");
   run->add_option("--store", ro->store, "run store database (default $SEEDLAB_STORE or ~/.local/share/seedlab/runs.sqlite)");
+  run->add_option("--engine", ro->engine, "DEM engine: seedlab (ours, default) or liggghts (LIGGGHTS 3.8 via mpirun)");
+  run->add_option("--np", ro->liggghts.np, "MPI ranks of --engine liggghts (mpirun -np)");
+  run->add_option("--mpi-args", ro->liggghts.mpiArgs, "extra mpirun arguments of --engine liggghts, e.g. \"--oversubscribe\"");
+  run->add_option("--hostfile", ro->liggghts.hostfile, "mpirun hostfile of --engine liggghts");
+  run->add_flag("--allow-approx", ro->liggghts.allowApprox,
+                "--engine liggghts: map JKR onto sjkr (stated equivalence) instead of refusing; marks the result approximate");
   run->callback([ro] { setExitCode(runCommand(*ro)); });
 
   // runs

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs every build and test dependency of seedlab from Debian 12's packages.
 # Idempotent: packages already present are left alone. Run as root.
-# Usage: scripts/install-deps.sh [--with-peers]   (--with-peers adds liggghts + openmpi)
+# Usage: scripts/install-deps.sh [--with-peers]
+#   liggghts + openmpi-bin are default packages (the --engine liggghts tests run them);
+#   --with-peers is kept for old scripts and adds nothing more.
 set -euo pipefail
 
 packages=(
@@ -11,10 +13,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libfmt-dev libspdlog-dev
   libboost-math-dev libsqlite3-dev libcairo2-dev fonts-dejavu-core
   ffmpeg sqlite3 python3
+  liggghts openmpi-bin
 )
-if [[ "${1:-}" == "--with-peers" ]]; then
-  packages+=(liggghts openmpi-bin)
-fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -18,6 +18,7 @@
 // e_truth_velocity_ratio); for a tumbling multi-sphere seed it is not a restitution (the first
 // contact can end while the centre of mass still moves down, giving a negative ratio).
 #include "rigs/drop_tower.hpp"
+#include "rigs/drop_instrument.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -70,22 +71,6 @@ namespace {
 
 constexpr double cG = 9.81;
 
-/// One replicate's readings.
-struct DropReplicate {
-  double eInstrument = std::nan(""), eTruth = std::nan(""), eFromH2Truth = std::nan("");
-  double h2Instrument = std::nan(""), h2Truth = std::nan("");
-  double restInstrument = std::nan(""), restTruth = std::nan("");
-  double apexTime = std::nan(""), apexTimeTruth = std::nan(""), impactTime = std::nan("");
-  double vBefore = std::nan(""), vAfter = std::nan("");
-  bool atRest = false;
-  double endTime = 0.0;
-  std::size_t frames = 0, framesMissed = 0;
-  struct Row {
-    double t, tracked, truth;
-  };
-  std::vector<Row> track;
-};
-
 /// Uniformly random rotation (normalised 4-D Gaussian).
 Quat randomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -100,18 +85,6 @@ nlohmann::json materialJson(const Material& m) {
 nlohmann::json interactionJson(const InteractionParams& p) {
   return {{"restitution", p.restitution}, {"static_friction", p.staticFriction},
           {"rolling_friction", p.rollingFriction}, {"jkr_surface_energy_J_m2", p.surfaceEnergy}};
-}
-
-/// The exact reference point height of the seed (lowest sphere bottom, COM, highest top).
-double trueReference(const WorldView& v, BodyIndex seed, ReferencePoint ref) {
-  if (ref == ReferencePoint::Centroid) return v.bodies.position[static_cast<std::size_t>(seed)].z();
-  double lo = 1e300, hi = -1e300;
-  for (std::size_t i = 0; i < v.spheres.size(); ++i) {
-    if (v.spheres.body[i] != seed) continue;
-    lo = std::min(lo, v.spheres.position[i].z() - v.spheres.radius[i]);
-    hi = std::max(hi, v.spheres.position[i].z() + v.spheres.radius[i]);
-  }
-  return ref == ReferencePoint::Lowest ? lo : hi;
 }
 
 media::Point toPoint(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
@@ -162,25 +135,12 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
   if (!dt) return std::unexpected(dt.error());
 
   // The instrument camera: side view along +y at the drop line.
-  const int camW = static_cast<int>(p.integer("camera.width")), camH = static_cast<int>(p.integer("camera.height"));
-  double viewH = p.real("camera.view_height_m");
-  if (viewH == 0.0) viewH = 1.1 * (h1 + 2.0 * seed->length);
-  const double viewBottom = p.optionalReal("camera.view_bottom_m").value_or(-0.05 * viewH);
-  const Vec3 camTarget(0.0, 0.0, surface + viewBottom + 0.5 * viewH);
-  render::Camera cam;
-  if (p.text("camera.projection") == "perspective") {
-    const double dist = p.real("camera.distance_m");
-    const double fov = 2.0 * std::atan(0.5 * viewH / dist) * 180.0 / std::numbers::pi;
-    cam = render::Camera::sideView(camTarget, dist, fov, camW, camH);
-  } else {
-    cam = render::Camera::frontView(camTarget, camH / viewH, camW, camH);
-  }
-  if (auto ok = cam.validate(); !ok) return std::unexpected("camera: " + ok.error());
-  const double pixelSize = 1.0 / cam.pixelsPerMetreAt((cam.position - camTarget).norm());
+  auto dcam = makeDropCamera(p, h1, seed->length, surface);
+  if (!dcam) return std::unexpected(dcam.error());
+  const render::Camera& cam = dcam->camera;
+  const double pixelSize = dcam->pixelSize;
   auto renderer = render::SceneRenderer::create();
   if (!renderer) return std::unexpected("drop_tower camera: " + renderer.error());
-  const media::Color keyColor{1.0, 0.0, 0.0, 1.0};
-  const media::Rgba8 key = media::toRgba8(keyColor);
 
   RigResult result;
   result.rig = "drop_tower";
@@ -195,7 +155,6 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
                                    p.real("drop.max_time_s") * fps));
 
   for (int rep = 0; rep < reps; ++rep) {
-    std::mt19937_64 rng(static_cast<std::uint64_t>(p.integer("run.random_seed") + rep));
     WorldSettings ws = worldSettings(p);
     ws.timeStep = *dt;
     World world(ws);
@@ -204,25 +163,14 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
     if (bed) addFrozenBed(world, *bed, ids["soil"]);
     else addBedPlane(world, ids["soil"]);
     // The seed: orientation, then lift so that its lowest point is H1 above the bed surface.
-    const ClumpTemplate& tpl = seed->variants[static_cast<std::size_t>(rng() % seed->variants.size())];
-    Quat q = p.text("seed.orientation") == "random" ? randomRotation(rng) : Quat::Identity();
-    double lowest = 1e300;
-    for (std::size_t i = 0; i < tpl.centres.size(); ++i) lowest = std::min(lowest, (q * tpl.centres[i]).z() - tpl.radii[i]);
-    Pose pose = Pose::Identity();
-    pose.linear() = q.toRotationMatrix();
-    pose.translation() = Vec3(0.0, 0.0, surface + h1 - lowest);
+    const DropSeedPose sp = dropSeedPose(p, *seed, rep, surface + h1);
+    const ClumpTemplate& tpl = *sp.tpl;
+    const Pose pose = sp.pose;
     const BodyIndex sb = world.addClump(tpl, ids[seed->material], pose);
     const auto sbi = static_cast<std::size_t>(sb);
 
-    render::RenderStyle style;
-    style.colorMode = render::ColorMode::ByMaterial;
-    style.materialColors.assign(world.materialCount(), media::Color{0.55, 0.45, 0.35, 1.0});
-    style.materialColors[static_cast<std::size_t>(ids[seed->material])] = keyColor;
-    style.lighting = false;
-    style.showWalls = false;
-    style.scaleBar = false;
-    style.background = {1.0, 1.0, 1.0, 1.0};
-    CameraTracker tracker(cam, key, static_cast<int>(p.integer("camera.tolerance")), *ref);
+    const render::RenderStyle style = dropCameraStyle(world.materialCount(), ids[seed->material], dcam->keyColor);
+    CameraTracker tracker(cam, dcam->key, dcam->tolerance, *ref);
 
     DropReplicate r;
     RestDetector rest(p.real("drop.rest_speed_m_s"), p.real("drop.rest_hold_s"));
@@ -265,7 +213,7 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
         r.eTruth = vz / -r.vBefore;
       }
       contact = touching;
-      const double zTrue = trueReference(v, sb, *ref) - surface;
+      const double zTrue = dropTrueReference(v, sb, *ref) - surface;
       if (leftContact && zTrue > apexTruth) {
         apexTruth = zTrue;
         r.apexTimeTruth = world.time();
@@ -298,91 +246,24 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
     r.endTime = world.time();
     if (!leftContact)
       return std::unexpected(fmt::format("drop_tower: the seed did not rebound within drop.max_time_s = {} s", tMax));
-    r.restTruth = trueReference(world.view(), sb, *ref) - surface;
+    r.restTruth = dropTrueReference(world.view(), sb, *ref) - surface;
     r.h2Truth = apexTruth - r.restTruth;
     r.eFromH2Truth = std::sqrt(std::max(0.0, r.h2Truth) / h1);
 
-    // The camera's reading: first impact = first frame after which the tracked height rises.
-    const double rise = 0.5 * pixelSize;
-    std::size_t kImpact = r.track.size();
-    for (std::size_t k = 0; k + 1 < r.track.size(); ++k) {
-      const double a = r.track[k].tracked, b = r.track[k + 1].tracked;
-      if (std::isfinite(a) && std::isfinite(b) && b > a + rise) {
-        kImpact = k;
-        break;
-      }
-    }
-    if (kImpact == r.track.size())
-      return std::unexpected("drop_tower: the camera saw no rebound (is the seed in view? camera.view_* settings)");
-    double apexCam = -1e300, lowAfter = 1e300;
-    for (std::size_t k = kImpact + 1; k < r.track.size(); ++k) {
-      const double h = r.track[k].tracked;
-      if (!std::isfinite(h)) continue;
-      if (h > apexCam) {
-        apexCam = h;
-        r.apexTime = r.track[k].t;
-      }
-      lowAfter = std::min(lowAfter, h);
-    }
-    lowAfter = std::min(lowAfter, r.track[kImpact].tracked);
-    r.restInstrument = r.atRest && std::isfinite(r.track.back().tracked) ? r.track.back().tracked : lowAfter;
-    r.h2Instrument = std::max(0.0, apexCam - r.restInstrument);
-    r.eInstrument = std::sqrt(r.h2Instrument / h1);
+    if (auto ok = readDropTrack(r, h1, pixelSize); !ok) return std::unexpected(ok.error());
     result.instrument.values.push_back(r.eInstrument);
     result.truth.values.push_back(r.eFromH2Truth);
-    result.extra["replicates"].push_back({{"e_instrument", r.eInstrument},
-                                          {"e_truth_velocity_ratio", r.eTruth},
-                                          {"e_from_H2_truth", r.eFromH2Truth},
-                                          {"H2_instrument_mm", r.h2Instrument * 1e3},
-                                          {"H2_truth_mm", r.h2Truth * 1e3},
-                                          {"rest_height_instrument_mm", r.restInstrument * 1e3},
-                                          {"rest_height_truth_mm", r.restTruth * 1e3},
-                                          {"impact_time_s", r.impactTime},
-                                          {"apex_time_camera_s", r.apexTime},
-                                          {"apex_time_truth_s", r.apexTimeTruth},
-                                          {"vz_before_m_s", r.vBefore},
-                                          {"vz_after_m_s", r.vAfter},
-                                          {"at_rest", r.atRest},
-                                          {"end_time_s", r.endTime},
-                                          {"frames", r.frames},
-                                          {"frames_seed_not_seen", r.framesMissed}});
+    result.extra["replicates"].push_back(dropReplicateJson(r));
 
     if (rep == 0) {
-      std::ofstream csv(ctx.outDir / "trajectory.csv");
-      csv << "t_s,height_tracked_m,height_true_m\n";
-      for (const auto& row : r.track) csv << fmt::format("{:.6f},{:.6e},{:.6e}\n", row.t, row.tracked, row.truth);
+      if (auto ok = writeDropTrajectory(ctx.outDir / "trajectory.csv", r); !ok) return std::unexpected(ok.error());
       result.files.push_back("trajectory.csv");
       // The apex frame, annotated: the tracked trajectory, the rest line, the H2 and H1 marks.
       if (apexImage) {
-        media::Image& img = *apexImage;
-        {
-          media::Overlay ov(img);
-          std::vector<media::Point> path;
-          for (const auto& tp : tracker.track()) path.push_back(toPoint(tp.pixel));
-          ov.polyline(path, media::LineStyle{{0.1, 0.3, 0.9, 1.0}, 1.5, {}});
-          auto level = [&](double z) { return cam.project(Vec3(0.0, 0.0, surface + z)).pixel.y(); };
-          const double wPx = static_cast<double>(img.width);
-          media::LineStyle restStyle{{0.2, 0.2, 0.2, 1.0}, 1.5, {6.0, 4.0}};
-          media::LineStyle h2Style{{0.85, 0.1, 0.1, 1.0}, 1.5, {6.0, 4.0}};
-          const double yRest = level(r.restInstrument), yApex = level(r.restInstrument + r.h2Instrument);
-          const double yH1 = level(h1);
-          ov.line({0.0, yRest}, {wPx, yRest}, restStyle);
-          ov.line({0.0, yApex}, {wPx, yApex}, h2Style);
-          if (yH1 >= 0.0) ov.line({0.0, yH1}, {wPx, yH1}, restStyle);
-          media::TextStyle ts;
-          ts.size = 13.0;
-          ts.halo = {1.0, 1.0, 1.0, 0.9};
-          ov.text({8.0, yApex - 20.0}, fmt::format("H2 = {:.2f} mm", r.h2Instrument * 1e3), ts);
-          if (yH1 >= 0.0) ov.text({8.0, yH1 + 4.0}, fmt::format("H1 = {:.0f} mm (release)", h1 * 1e3), ts);
-          std::vector<std::string> lines{fmt::format("apex t = {:.4f} s", r.apexTime), fmt::format("{:.0f} frames/s", fps),
-                                         fmt::format("e = sqrt(H2/H1) = {:.3f}", r.eInstrument),
-                                         fmt::format("truth e = {:.3f}", r.eFromH2Truth)};
-          media::TextStyle box = ts;
-          box.anchor = media::Anchor::TopRight;
-          ov.textBox({wPx - 8.0, 8.0}, lines, box);
-        }
-        if (auto ok = media::writePng(ctx.outDir / "drop_tower_apex.png", img); !ok)
-          return std::unexpected("drop_tower: png: " + ok.error());
+        if (auto ok = writeDropApexPng(ctx.outDir / "drop_tower_apex.png", std::move(*apexImage), *dcam, tracker.track(),
+                                       surface, h1, fps, r);
+            !ok)
+          return std::unexpected(ok.error());
         result.files.push_back("drop_tower_apex.png");
       }
       film.finish(world.view(),
@@ -394,32 +275,195 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
   auto& x = result.extra;
   x["video_frames"] = film.framesWritten();
   x["film_seconds"] = film.seconds();  // rendering + encoding, to compare with extra.wall_seconds
-  x["time_step_s"] = *dt;
-  x["H1_m"] = h1;
-  x["bed"] = bedKind;
-  x["bed_surface_z_m"] = surface;
+  addDropRunExtra(x, p, *dcam,
+                  DropRunInfo{h1, *dt, surface, bedKind, &*seed, seedMat, soilMat, seedSoil, soilSoil});
   if (bed) x["frozen_bed"] = {{"box_size_m", boxSize}, {"layers", layers}, {"soil_particles", bed->bodies},
                               {"spheres", bed->radii.size()}, {"settle_time_s", bed->settleTime}};
-  x["seed"] = {{"kind", seed->kind}, {"length_m", seed->length}, {"spheres", seed->variants.front().radii.size()},
-               {"min_radius_m", seed->minRadius}};
-  x["camera"] = {{"fps", fps}, {"width_px", camW}, {"height_px", camH}, {"view_height_m", viewH},
-                 {"pixel_size_m", pixelSize}, {"projection", p.text("camera.projection")},
-                 {"reference", p.text("camera.reference")}, {"phase_s", p.real("camera.phase_s")}};
+  x["preset_values"] = {{"drop.box_size_m", boxSize}, {"drop.bed_layers", layers}};
+  return result;
+}
+
+// ------------------------------------------------------------------------------ the instrument
+
+DropSeedPose dropSeedPose(const ParamSet& p, const SeedModel& seed, int rep, double lowestHeight) {
+  std::mt19937_64 rng(static_cast<std::uint64_t>(p.integer("run.random_seed") + rep));
+  DropSeedPose out;
+  out.tpl = &seed.variants[static_cast<std::size_t>(rng() % seed.variants.size())];
+  const ClumpTemplate& tpl = *out.tpl;
+  const Quat q = p.text("seed.orientation") == "random" ? randomRotation(rng) : Quat::Identity();
+  double lowest = 1e300;
+  for (std::size_t i = 0; i < tpl.centres.size(); ++i) lowest = std::min(lowest, (q * tpl.centres[i]).z() - tpl.radii[i]);
+  out.pose = Pose::Identity();
+  out.pose.linear() = q.toRotationMatrix();
+  out.pose.translation() = Vec3(0.0, 0.0, lowestHeight - lowest);
+  return out;
+}
+
+std::expected<DropCamera, std::string> makeDropCamera(const ParamSet& p, double h1, double seedLength, double surface) {
+  DropCamera d;
+  const int camW = static_cast<int>(p.integer("camera.width")), camH = static_cast<int>(p.integer("camera.height"));
+  double viewH = p.real("camera.view_height_m");
+  if (viewH == 0.0) viewH = 1.1 * (h1 + 2.0 * seedLength);
+  const double viewBottom = p.optionalReal("camera.view_bottom_m").value_or(-0.05 * viewH);
+  const Vec3 camTarget(0.0, 0.0, surface + viewBottom + 0.5 * viewH);
+  if (p.text("camera.projection") == "perspective") {
+    const double dist = p.real("camera.distance_m");
+    const double fov = 2.0 * std::atan(0.5 * viewH / dist) * 180.0 / std::numbers::pi;
+    d.camera = render::Camera::sideView(camTarget, dist, fov, camW, camH);
+  } else {
+    d.camera = render::Camera::frontView(camTarget, camH / viewH, camW, camH);
+  }
+  if (auto ok = d.camera.validate(); !ok) return std::unexpected("camera: " + ok.error());
+  d.viewHeight = viewH;
+  d.pixelSize = 1.0 / d.camera.pixelsPerMetreAt((d.camera.position - camTarget).norm());
+  d.key = media::toRgba8(d.keyColor);
+  auto ref = parseReferencePoint(p.text("camera.reference"));
+  if (!ref) return std::unexpected("camera.reference: unknown '" + p.text("camera.reference") + "'");
+  d.reference = *ref;
+  d.tolerance = static_cast<int>(p.integer("camera.tolerance"));
+  return d;
+}
+
+render::RenderStyle dropCameraStyle(std::size_t materialCount, MaterialId seedMaterial, const media::Color& key) {
+  render::RenderStyle style;
+  style.colorMode = render::ColorMode::ByMaterial;
+  style.materialColors.assign(materialCount, media::Color{0.55, 0.45, 0.35, 1.0});
+  style.materialColors[static_cast<std::size_t>(seedMaterial)] = key;
+  style.lighting = false;
+  style.showWalls = false;
+  style.scaleBar = false;
+  style.background = {1.0, 1.0, 1.0, 1.0};
+  return style;
+}
+
+double dropTrueReference(const WorldView& v, BodyIndex seed, ReferencePoint ref) {
+  if (ref == ReferencePoint::Centroid) return v.bodies.position[static_cast<std::size_t>(seed)].z();
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = 0; i < v.spheres.size(); ++i) {
+    if (v.spheres.body[i] != seed) continue;
+    lo = std::min(lo, v.spheres.position[i].z() - v.spheres.radius[i]);
+    hi = std::max(hi, v.spheres.position[i].z() + v.spheres.radius[i]);
+  }
+  return ref == ReferencePoint::Lowest ? lo : hi;
+}
+
+std::expected<void, std::string> readDropTrack(DropReplicate& r, double h1, double pixelSize) {
+  // The camera's reading: first impact = first frame after which the tracked height rises.
+  const double rise = 0.5 * pixelSize;
+  std::size_t kImpact = r.track.size();
+  for (std::size_t k = 0; k + 1 < r.track.size(); ++k) {
+    const double a = r.track[k].tracked, b = r.track[k + 1].tracked;
+    if (std::isfinite(a) && std::isfinite(b) && b > a + rise) {
+      kImpact = k;
+      break;
+    }
+  }
+  if (kImpact == r.track.size())
+    return std::unexpected(std::string("drop_tower: the camera saw no rebound (is the seed in view? camera.view_* settings)"));
+  double apexCam = -1e300, lowAfter = 1e300;
+  for (std::size_t k = kImpact + 1; k < r.track.size(); ++k) {
+    const double h = r.track[k].tracked;
+    if (!std::isfinite(h)) continue;
+    if (h > apexCam) {
+      apexCam = h;
+      r.apexTime = r.track[k].t;
+    }
+    lowAfter = std::min(lowAfter, h);
+  }
+  lowAfter = std::min(lowAfter, r.track[kImpact].tracked);
+  r.restInstrument = r.atRest && std::isfinite(r.track.back().tracked) ? r.track.back().tracked : lowAfter;
+  r.h2Instrument = std::max(0.0, apexCam - r.restInstrument);
+  r.eInstrument = std::sqrt(r.h2Instrument / h1);
+  return {};
+}
+
+nlohmann::json dropReplicateJson(const DropReplicate& r) {
+  return {{"e_instrument", r.eInstrument},
+          {"e_truth_velocity_ratio", r.eTruth},
+          {"e_from_H2_truth", r.eFromH2Truth},
+          {"H2_instrument_mm", r.h2Instrument * 1e3},
+          {"H2_truth_mm", r.h2Truth * 1e3},
+          {"rest_height_instrument_mm", r.restInstrument * 1e3},
+          {"rest_height_truth_mm", r.restTruth * 1e3},
+          {"impact_time_s", r.impactTime},
+          {"apex_time_camera_s", r.apexTime},
+          {"apex_time_truth_s", r.apexTimeTruth},
+          {"vz_before_m_s", r.vBefore},
+          {"vz_after_m_s", r.vAfter},
+          {"at_rest", r.atRest},
+          {"end_time_s", r.endTime},
+          {"frames", r.frames},
+          {"frames_seed_not_seen", r.framesMissed}};
+}
+
+std::expected<void, std::string> writeDropTrajectory(const std::filesystem::path& path, const DropReplicate& r) {
+  std::ofstream csv(path);
+  csv << "t_s,height_tracked_m,height_true_m\n";
+  for (const auto& row : r.track) csv << fmt::format("{:.6f},{:.6e},{:.6e}\n", row.t, row.tracked, row.truth);
+  if (!csv) return std::unexpected(fmt::format("drop_tower: cannot write '{}'", path.string()));
+  return {};
+}
+
+std::expected<void, std::string> writeDropApexPng(const std::filesystem::path& path, media::Image img,
+                                                  const DropCamera& dcam, const std::vector<TrackPoint>& track,
+                                                  double surface, double h1, double fps, const DropReplicate& r) {
+  const render::Camera& cam = dcam.camera;
+  {
+    media::Overlay ov(img);
+    std::vector<media::Point> path2;
+    for (const auto& tp : track) path2.push_back(toPoint(tp.pixel));
+    ov.polyline(path2, media::LineStyle{{0.1, 0.3, 0.9, 1.0}, 1.5, {}});
+    auto level = [&](double z) { return cam.project(Vec3(0.0, 0.0, surface + z)).pixel.y(); };
+    const double wPx = static_cast<double>(img.width);
+    media::LineStyle restStyle{{0.2, 0.2, 0.2, 1.0}, 1.5, {6.0, 4.0}};
+    media::LineStyle h2Style{{0.85, 0.1, 0.1, 1.0}, 1.5, {6.0, 4.0}};
+    const double yRest = level(r.restInstrument), yApex = level(r.restInstrument + r.h2Instrument);
+    const double yH1 = level(h1);
+    ov.line({0.0, yRest}, {wPx, yRest}, restStyle);
+    ov.line({0.0, yApex}, {wPx, yApex}, h2Style);
+    if (yH1 >= 0.0) ov.line({0.0, yH1}, {wPx, yH1}, restStyle);
+    media::TextStyle ts;
+    ts.size = 13.0;
+    ts.halo = {1.0, 1.0, 1.0, 0.9};
+    ov.text({8.0, yApex - 20.0}, fmt::format("H2 = {:.2f} mm", r.h2Instrument * 1e3), ts);
+    if (yH1 >= 0.0) ov.text({8.0, yH1 + 4.0}, fmt::format("H1 = {:.0f} mm (release)", h1 * 1e3), ts);
+    std::vector<std::string> lines{fmt::format("apex t = {:.4f} s", r.apexTime), fmt::format("{:.0f} frames/s", fps),
+                                   fmt::format("e = sqrt(H2/H1) = {:.3f}", r.eInstrument),
+                                   fmt::format("truth e = {:.3f}", r.eFromH2Truth)};
+    media::TextStyle box = ts;
+    box.anchor = media::Anchor::TopRight;
+    ov.textBox({wPx - 8.0, 8.0}, lines, box);
+  }
+  if (auto ok = media::writePng(path, img); !ok) return std::unexpected("drop_tower: png: " + ok.error());
+  return {};
+}
+
+void addDropRunExtra(nlohmann::json& x, const ParamSet& p, const DropCamera& dcam, const DropRunInfo& info) {
+  const double fps = p.real("camera.fps");
+  x["time_step_s"] = info.timeStep;
+  x["H1_m"] = info.h1;
+  x["bed"] = info.bed;
+  x["bed_surface_z_m"] = info.surface;
+  x["seed"] = {{"kind", info.seed->kind}, {"length_m", info.seed->length},
+               {"spheres", info.seed->variants.front().radii.size()}, {"min_radius_m", info.seed->minRadius}};
+  x["camera"] = {{"fps", fps}, {"width_px", dcam.camera.width}, {"height_px", dcam.camera.height},
+                 {"view_height_m", dcam.viewHeight}, {"pixel_size_m", dcam.pixelSize},
+                 {"projection", p.text("camera.projection")}, {"reference", p.text("camera.reference")},
+                 {"phase_s", p.real("camera.phase_s")}};
   x["sampling_theory"] = {{"frame_interval_s", 1.0 / fps},
                           {"mean_apex_loss_m", cG / 24.0 / (fps * fps)},
                           {"max_apex_loss_m", cG / 8.0 / (fps * fps)},
                           {"note", "an apex at dt from the nearest frame is read g dt^2/2 low; for a random frame "
                                    "phase the mean loss is g T^2/24 (T = 1/fps), at most g T^2/8"}};
-  x["materials"] = {{seed->material, materialJson(seedMat)}, {"soil", materialJson(soilMat)}};
-  x["interactions"] = {{seed->material + "-soil", interactionJson(seedSoil)}, {"soil-soil", interactionJson(soilSoil)}};
-  x["preset_values"] = {{"drop.box_size_m", boxSize}, {"drop.bed_layers", layers}};
+  x["materials"] = {{info.seed->material, materialJson(info.seedMaterial)}, {"soil", materialJson(info.soilMaterial)}};
+  x["interactions"] = {{info.seed->material + "-soil", interactionJson(info.seedSoil)},
+                       {"soil-soil", interactionJson(info.soilSoil)}};
   Series h2i, h2t;
   for (const auto& rr : x["replicates"]) {
     h2i.values.push_back(rr["H2_instrument_mm"].get<double>());
     h2t.values.push_back(rr["H2_truth_mm"].get<double>());
   }
   x["H2_mm"] = {{"instrument", {{"mean", h2i.mean()}, {"sd", h2i.sd()}}}, {"truth", {{"mean", h2t.mean()}, {"sd", h2t.sd()}}}};
-  return result;
 }
 
 }  // namespace dem::rigs

@@ -28,7 +28,9 @@ nlohmann::json summary(const RigResult& r) {
 
 }  // namespace
 
-RunOutcome executeRun(const RunRequest& req) {
+RunOutcome executeRun(const RunRequest& req) { return executeRun(req, nullptr); }
+
+RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
   RunOutcome out;
   const RigInfo* info = findRig(req.rigName);
   if (!info) {
@@ -113,7 +115,7 @@ RunOutcome executeRun(const RunRequest& req) {
   std::expected<RigResult, std::string> result = std::unexpected(std::string("not run"));
   const auto wallStart = std::chrono::steady_clock::now();
   try {
-    auto rig = info->make();
+    auto rig = custom ? std::move(custom) : info->make();
     result = rig->run(ctx);
   } catch (const Interrupted&) {
     fs::remove_all(staging, ec);

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <map>
 #include <optional>
 #include <string>
@@ -42,5 +43,8 @@ struct RunOutcome {
 
 /// Runs the rig and records it. Never throws; errors come back in RunOutcome::message.
 RunOutcome executeRun(const RunRequest& request);
+/// The same with a rig made by the caller instead of the registry's (e.g. the rig on another
+/// engine: liggghts::makeLiggghtsRig); null = the registry's. request.rigName names it in the store.
+RunOutcome executeRun(const RunRequest& request, std::unique_ptr<Rig> rig);
 
 }  // namespace dem::rigs

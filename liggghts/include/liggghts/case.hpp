@@ -1,0 +1,89 @@
+#pragma once
+/// Writing a LIGGGHTS 3.8 case from a rig definition (liggghts/README.md has the model mapping):
+/// STL files of the walls, materials and the contact model, particle templates. Each helper
+/// returns input-script text; the rig backends (liggghts/drop_tower.hpp) put them together.
+#include <expected>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dem/material.hpp"
+#include "dem/types.hpp"
+#include "rigs/params.hpp"
+
+namespace dem::liggghts {
+
+/// The version string result.json names.
+inline constexpr const char* cEngineName = "liggghts 3.8";
+
+/// One STL facet (counter-clockwise seen from the side its normal points to).
+struct Triangle {
+  Vec3 a, b, c;
+};
+
+/// The two triangles of a rectangle: centre, half sizes along two orthonormal in-plane axes u, v;
+/// the facets face u x v.
+std::vector<Triangle> quad(const Vec3& centre, const Vec3& u, const Vec3& v, double halfU, double halfV);
+/// The 12 outward triangles of a box (centre, half extents, orientation).
+std::vector<Triangle> box(const Vec3& centre, const Vec3& halfExtents, const Mat3& orientation = Mat3::Identity());
+/// Writes an ASCII STL file.
+std::expected<void, std::string> writeStl(const std::filesystem::path& path, const std::string& solidName,
+                                          const std::vector<Triangle>& triangles);
+
+/// A LIGGGHTS atom type: a material of ours.
+struct AtomType {
+  std::string name;  ///< our material name ("soybean", "soil")
+  Material material;
+};
+
+/// One material pair with its interaction (types are 1-based indices into the type list).
+struct TypePair {
+  int a = 1, b = 1;
+  InteractionParams params;
+  bool inContact = true;  ///< false: the pair never touches in this case (e.g. two frozen bed spheres)
+};
+
+/// How our contact models were expressed (pair_style and every choice that is not exact).
+struct ModelMapping {
+  std::string pairStyle;               ///< "gran model hertz tangential history rolling_friction cdt ..."
+  std::string wallModel;               ///< the same for fix wall/gran
+  bool approximate = false;            ///< true when --allow-approx mapped something non-exactly
+  std::vector<std::string> notes;      ///< stated differences and equivalences
+  std::vector<double> cohesionEnergyDensity;  ///< per type pair (row-major, n x n), only with sjkr (unit: J/m^3)
+  nlohmann::json toJson() const;
+};
+
+/// Maps the run's engine.* settings and the pairs' interactions onto LIGGGHTS. Refused (an error
+/// naming the setting): JKR cohesion (surface energy > 0 on a pair in contact) unless
+/// allowApprox (then sjkr with the stated equivalence, approximate = true), bonds, our
+/// multi-contact correction (engine.multi_contact != none), tensile clipping, air drag.
+/// `characteristicRadius` (m) is the R* used by the JKR -> sjkr equivalence.
+std::expected<ModelMapping, std::string> mapContactModel(const rigs::ParamSet& params, const std::vector<AtomType>& types,
+                                                         const std::vector<TypePair>& pairs, bool allowApprox,
+                                                         double characteristicRadius);
+
+/// The property/global block (youngsModulus, poissonsRatio, coefficientRestitution, -Friction,
+/// -RollingFriction [, coefficientRollingViscousDamping, cohesionEnergyDensity]) plus
+/// pair_style / pair_coeff.
+std::string materialBlock(const std::vector<AtomType>& types, const std::vector<TypePair>& pairs,
+                          const ModelMapping& mapping);
+
+/// A multi-sphere template for fix particletemplate/multisphere: element spheres relative to
+/// the centre of mass in world axes, and the inertia tensor in the same axes.
+struct MultisphereTemplate {
+  std::vector<Vec3> centres;  ///< (unit: m)
+  std::vector<double> radii;  ///< (unit: m)
+  double mass = 0.0;          ///< (unit: kg)
+  Mat3 inertia = Mat3::Zero();  ///< about the centre of mass (unit: kg m^2)
+  double density = 0.0;       ///< (unit: kg/m^3)
+};
+/// "fix <id> all particletemplate/multisphere ..." with explicit mass and inertia (use_density).
+std::string multisphereTemplateFix(const std::string& id, int atomType, const MultisphereTemplate& t,
+                                   std::uint64_t seed);
+
+/// Formats a double for an input script (round-trip precision).
+std::string num(double v);
+
+}  // namespace dem::liggghts

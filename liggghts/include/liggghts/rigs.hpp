@@ -1,0 +1,29 @@
+#pragma once
+/// The rigs that run on LIGGGHTS (`seedlab run RIG --engine liggghts`). Each keeps its rig's
+/// schema and result.json layout; the engine is named "liggghts 3.8" in result.json.
+#include <expected>
+#include <memory>
+#include <string>
+
+#include "liggghts/run.hpp"
+#include "rigs/rig.hpp"
+
+namespace dem::liggghts {
+
+/// The drop tower on LIGGGHTS: the same seed, pose, materials and camera as rigs::DropTower; the
+/// seed's states are read back from LIGGGHTS's dumps and rendered and tracked by the same
+/// instrument. run.bed = plane only (a frozen bed is refused for now).
+class DropTowerLiggghts final : public rigs::Rig {
+ public:
+  explicit DropTowerLiggghts(LaunchOptions options) : mOptions(std::move(options)) {}
+  rigs::ParamSchema schema() const override;
+  std::expected<rigs::RigResult, std::string> run(rigs::RunContext& ctx) override;
+
+ private:
+  LaunchOptions mOptions;
+};
+
+/// The LIGGGHTS version of a registered rig, or an error naming the rigs that have one.
+std::expected<std::unique_ptr<rigs::Rig>, std::string> makeLiggghtsRig(const std::string& rig, const LaunchOptions& o);
+
+}  // namespace dem::liggghts

@@ -1,0 +1,349 @@
+// The drop tower on LIGGGHTS. Per replicate: the same seed template and pose as rigs::DropTower
+// (dropSeedPose), the bed plane as an STL quad of the soil box's footprint (type soil), the seed
+// as one atom (create_atoms at the exact centre) or a multisphere body (insert/pack into a
+// 2 x 2 x 0.05 mm region around the exact centre of mass, template orientation = the pose, our
+// union mass and inertia). Two dumps: one at the camera's frame steps (the same frame clock as
+// our engine: the first step at or after each frame time) and one every ~0.1 ms for the truth.
+// The camera frames are rendered from the dumped element spheres by the same renderer and
+// CameraTracker as our engine's run, and read by readDropTrack.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "dem/clump_template.hpp"
+#include "dem/settings.hpp"
+#include "liggghts/case.hpp"
+#include "liggghts/rigs.hpp"
+#include "render/scene_renderer.hpp"
+#include "rigs/drop_instrument.hpp"
+#include "rigs/drop_tower.hpp"
+#include "rigs/instruments.hpp"
+#include "rigs/rig_common.hpp"
+
+namespace dem::liggghts {
+
+namespace fs = std::filesystem;
+
+rigs::ParamSchema DropTowerLiggghts::schema() const { return rigs::DropTower().schema(); }
+
+namespace {
+
+/// A state of the seed from one dump snapshot, as a WorldView (seed = body 0, material 0).
+struct SeedState {
+  std::vector<Vec3> position, bodyPos, bodyVel, bodyOmega;
+  std::vector<double> radius, bodyMass;
+  std::vector<BodyIndex> body;
+  std::vector<MaterialId> material;
+  std::vector<Quat> bodyQuat;
+  std::vector<std::uint8_t> fixed;
+  RigidFit fit;
+  double lowest = 0.0;
+  WorldView view(double t) const {
+    WorldView v;
+    v.time = t;
+    v.spheres = {position, radius, body, material};
+    v.bodies = {bodyPos, bodyQuat, bodyVel, bodyOmega, bodyMass, fixed};
+    return v;
+  }
+};
+
+std::expected<SeedState, std::string> seedState(const DumpSnapshot& s, const std::vector<Vec3>& bodyCoords, double mass) {
+  SeedState st;
+  std::vector<Vec3> v;
+  for (const auto& a : s.atoms) {
+    if (a.type != 1) continue;
+    st.position.push_back(a.x);
+    st.radius.push_back(a.radius);
+    v.push_back(a.v);
+  }
+  if (st.position.size() != bodyCoords.size())
+    return std::unexpected(fmt::format("LIGGGHTS dump at step {}: {} seed spheres, expected {} (spheres that leave the "
+                                       "domain, i.e. roll off the bed quad, are lost)",
+                                       s.step, st.position.size(), bodyCoords.size()));
+  st.fit = fitRigid(bodyCoords, st.position, v);
+  if (st.fit.residual > 1e-6)
+    return std::unexpected(fmt::format("LIGGGHTS dump at step {}: the seed's spheres do not fit the template "
+                                       "(RMS misfit {:.3g} m): atom order differs from the template's",
+                                       s.step, st.fit.residual));
+  st.body.assign(st.position.size(), 0);
+  st.material.assign(st.position.size(), 0);
+  st.bodyPos = {st.fit.position};
+  st.bodyQuat = {st.fit.orientation};
+  st.bodyVel = {st.fit.velocity};
+  st.bodyOmega = {st.fit.angularVelocity};
+  st.bodyMass = {mass};
+  st.fixed = {0};
+  st.lowest = 1e300;
+  for (std::size_t i = 0; i < st.position.size(); ++i) st.lowest = std::min(st.lowest, st.position[i].z() - st.radius[i]);
+  return st;
+}
+
+}  // namespace
+
+std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunContext& ctx) {
+  const auto& p = ctx.params;
+  const std::string preset = p.text("run.preset");
+  const std::string bedKind = p.text("run.bed");
+  if (bedKind != "plane")
+    return std::unexpected(fmt::format("drop_tower --engine liggghts: run.bed = {} is not supported yet; use run.bed = "
+                                       "plane (a frozen bed needs fixed-atom masses mapped as our engine's fixed "
+                                       "bodies; see liggghts/README.md)",
+                                       bedKind));
+  const double h1 = p.real("drop.height_m");
+  const double fps = p.real("camera.fps");
+  const double phase = p.real("camera.phase_s");
+  const double tMax = p.real("drop.max_time_s");
+  const int reps = static_cast<int>(p.integer("run.reps"));
+  const bool paper = preset == "paper";
+  const double boxSize = p.optionalReal("drop.box_size_m").value_or(paper ? 0.1 : 0.05);
+
+  auto seed = rigs::seedModel(p, ctx.dataDir);
+  if (!seed) return std::unexpected(seed.error());
+  auto db = rigs::loadMaterials(p, {seed->material, "soil"}, {});
+  if (!db) return std::unexpected(db.error());
+  const Material seedMat = *db->material(seed->material);
+  const Material soilMat = *db->material("soil");
+  const InteractionParams seedSoil = *db->interaction(seed->material, "soil");
+  const InteractionParams soilSoil = *db->interaction("soil", "soil");
+  const InteractionParams seedSeed = *db->interaction(seed->material, seed->material);
+  const std::vector<AtomType> types = {{seed->material, seedMat}, {"soil", soilMat}};
+  // Only the seed-soil pair touches (one seed on the bed plane); the others are written for
+  // completeness with inContact = false so that their JKR/bond values are not refused.
+  const std::vector<TypePair> pairs = {{1, 2, seedSoil, true}, {1, 1, seedSeed, false}, {2, 2, soilSoil, false}};
+  auto mapping = mapContactModel(p, types, pairs, mOptions.allowApprox, seed->minRadius);
+  if (!mapping) return std::unexpected("drop_tower --engine liggghts: " + mapping.error());
+  auto dt = rigs::chooseTimeStep(p, {seedMat, soilMat}, seed->minRadius, 0.4);
+  if (!dt) return std::unexpected(dt.error());
+  const double surface = 0.0;
+
+  auto dcam = rigs::makeDropCamera(p, h1, seed->length, surface);
+  if (!dcam) return std::unexpected(dcam.error());
+  auto renderer = render::SceneRenderer::create();
+  if (!renderer) return std::unexpected("drop_tower camera: " + renderer.error());
+  const render::RenderStyle style = rigs::dropCameraStyle(2, 0, dcam->keyColor);
+  const auto ref = dcam->reference;
+
+  rigs::RigResult result;
+  result.rig = "drop_tower";
+  result.quantity = "restitution";
+  result.unit = "1";
+  result.preset = preset;
+  result.engine = cEngineName;
+  const auto steps = static_cast<std::int64_t>(std::ceil(tMax / *dt));
+  const auto truthStride = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(1e-4 / *dt)));
+  nlohmann::json runs = nlohmann::json::array();
+  double liggghtsSeconds = 0.0;
+
+  for (int rep = 0; rep < reps; ++rep) {
+    const rigs::DropSeedPose sp = rigs::dropSeedPose(p, *seed, rep, surface + h1);
+    const ClumpTemplate& tpl = *sp.tpl;
+    const MassProperties mp = computeMassProperties(tpl, seedMat.density);
+    const Mat3 rot = sp.pose.linear();
+    const Vec3 com = sp.pose * mp.centreOfMass;
+    std::vector<Vec3> bodyCoords;  // element centres relative to the centre of mass, world axes at release
+    for (const auto& c : tpl.centres) bodyCoords.push_back(rot * (c - mp.centreOfMass));
+    const bool single = tpl.radii.size() == 1;
+
+    const std::string caseRel = fmt::format("liggghts/rep{}", rep);
+    const fs::path caseDir = ctx.outDir / caseRel;
+    std::error_code ec;
+    fs::create_directories(caseDir, ec);
+    if (ec) return std::unexpected(fmt::format("cannot create '{}': {}", caseDir.string(), ec.message()));
+    // The bed plane z = 0 (infinite in our engine) as a quad: the soil box's footprint plus the
+    // drop height on every side (a rebounding seed travels sideways less than its drop height).
+    const double half = 0.5 * boxSize + h1;
+    if (auto ok = writeStl(caseDir / "bed.stl", "bed", quad(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), half, half)); !ok)
+      return std::unexpected(ok.error());
+    const double top = surface + h1 + 3.0 * seed->length + 0.01;
+    const double skin = std::max(0.1 * seed->minRadius, 2e-4);
+    std::string in;
+    in += fmt::format("# seedlab drop_tower on LIGGGHTS 3.8: replicate {} ({} {}), written by seedlab\n", rep, seed->kind,
+                      single ? "sphere" : "multisphere");
+    in += "atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\nunits si\n";
+    in += fmt::format("region domain block {} {} {} {} {} {} units box\ncreate_box 2 domain\n", num(-half - 0.01),
+                      num(half + 0.01), num(-half - 0.01), num(half + 0.01), num(surface - 0.01), num(top));
+    in += fmt::format("neighbor {} bin\nneigh_modify delay 0\n", num(skin));
+    in += materialBlock(types, pairs, *mapping);
+    in += fmt::format("timestep {}\n", num(*dt));
+    const Vec3 g = WorldSettings{}.gravity;
+    in += fmt::format("fix gravity all gravity {} vector {} {} {}\n", num(g.norm()), num(g.x() / g.norm()),
+                      num(g.y() / g.norm()), num(g.z() / g.norm()));
+    in += "fix bed all mesh/surface file bed.stl type 2\n";
+    in += fmt::format("fix walls all wall/gran {} mesh n_meshes 1 meshes bed\n", mapping->wallModel);
+    std::int64_t step0 = 0;
+    if (single) {
+      in += fmt::format("create_atoms 1 single {} {} {} units box\n", num(com.x()), num(com.y()), num(com.z()));
+      in += fmt::format("set atom 1 diameter {} density {}\n", num(2.0 * tpl.radii[0]), num(seedMat.density));
+      in += "fix integrate all nve/sphere\n";
+    } else {
+      MultisphereTemplate mt;
+      mt.centres = bodyCoords;
+      mt.radii = tpl.radii;
+      mt.mass = mp.mass;
+      mt.inertia = rot * mp.inertia * rot.transpose();
+      mt.density = seedMat.density;
+      in += multisphereTemplateFix("seedtpl", 1, mt, 15485863);
+      in += "fix seeddist all particledistribution/discrete 32452843 1 seedtpl 1.0\n";
+      // insert/pack needs a region of at least 1e-10 m^3: 2 x 2 mm wide, 0.05 mm high about the centre.
+      in += fmt::format("region seedregion block {} {} {} {} {} {} units box\n", num(com.x() - 1e-3), num(com.x() + 1e-3),
+                        num(com.y() - 1e-3), num(com.y() + 1e-3), num(com.z() - 2.5e-5), num(com.z() + 2.5e-5));
+      in += "fix insert all insert/pack seed 49979687 distributiontemplate seeddist insert_every once overlapcheck no "
+            "orientation template particles_in_region 1 region seedregion ntry_mc 10000\n";
+      in += "fix ms all multisphere\n";
+      step0 = 1;  // inserted at step 1
+    }
+    in += "thermo_style custom step atoms ke cpu\nthermo_modify lost ignore norm no\n";
+    in += fmt::format("thermo {}\n", std::max<std::int64_t>(1, steps / 100));
+    // Camera frames: the first step at or after each frame time phase + k / fps.
+    in += fmt::format("variable nextframe equal ceil(((floor(((step-{})*dt-{})*{}+1e-6)+1)/{}+{})/dt-1e-6)+{}\n", step0,
+                      num(phase), num(fps), num(fps), num(phase), step0);
+    const std::string fullPrecision =
+        " format \"%d %d %.15g %.15g %.15g %.15g %.15g %.15g %.15g\"";  // the default %g keeps 6 digits
+    in += "dump frames all custom 1 frames.dump id type x y z vx vy vz radius\n";
+    in += "dump_modify frames sort id every v_nextframe first yes" + fullPrecision + "\n";
+    in += fmt::format("dump truth all custom {} truth.dump id type x y z vx vy vz radius\n", truthStride);
+    in += "dump_modify truth sort id" + fullPrecision + "\n";
+    if (!single) in += "run 1\nunfix insert\n";
+    in += fmt::format("run {}\n", steps);
+    {
+      std::ofstream f(caseDir / "in.seedlab");
+      f << in;
+      if (!f) return std::unexpected(fmt::format("cannot write '{}'", (caseDir / "in.seedlab").string()));
+    }
+    if (ctx.stopRequested()) throw rigs::Interrupted{};
+    auto report = runCase(caseDir, "in.seedlab", mOptions, *dt, tMax, *ctx.progress, ctx.stop);
+    if (!report) return std::unexpected(report.error());
+    liggghtsSeconds += report->wallSeconds;
+    auto truthDump = readDump(caseDir / "truth.dump");
+    if (!truthDump) return std::unexpected(truthDump.error());
+    auto frameDump = readDump(caseDir / "frames.dump");
+    if (!frameDump) return std::unexpected(frameDump.error());
+    if (truthDump->empty()) return std::unexpected(fmt::format("{}: no seed in the truth dump", caseDir.string()));
+
+    // Truth: impact, leaving contact, apex, rest (every truth sample, as our engine every step).
+    rigs::DropReplicate r;
+    rigs::RestDetector rest(p.real("drop.rest_speed_m_s"), p.real("drop.rest_hold_s"));
+    bool contact = false, impacted = false, leftContact = false;
+    double vzPrev = 0.0, apexTruth = -1e300, h1Actual = std::nan("");
+    std::optional<SeedState> last;
+    for (const auto& snap : *truthDump) {
+      if (snap.step < step0) continue;
+      const double t = static_cast<double>(snap.step - step0) * *dt;
+      auto st = seedState(snap, bodyCoords, mp.mass);
+      if (!st) return std::unexpected(st.error());
+      if (std::isnan(h1Actual)) h1Actual = st->lowest - surface;
+      const bool touching = st->lowest < surface;
+      const double vz = st->fit.velocity.z();
+      if (touching && !contact && !impacted) {
+        impacted = true;
+        r.vBefore = vzPrev;
+        r.impactTime = t;
+      }
+      if (!touching && contact && impacted && !leftContact) {
+        leftContact = true;
+        r.vAfter = vz;
+        r.eTruth = vz / -r.vBefore;
+      }
+      contact = touching;
+      vzPrev = vz;
+      const double zTrue = rigs::dropTrueReference(st->view(t), 0, ref) - surface;
+      if (leftContact && zTrue > apexTruth) {
+        apexTruth = zTrue;
+        r.apexTimeTruth = t;
+      }
+      r.endTime = t;
+      last = std::move(*st);
+      if (impacted && rest.update(t, last->fit.velocity.norm())) {
+        r.atRest = true;
+        break;
+      }
+    }
+    if (!leftContact)
+      return std::unexpected(fmt::format("drop_tower: the seed did not rebound within drop.max_time_s = {} s", tMax));
+    if (std::abs(h1Actual - h1) > 1e-4)
+      return std::unexpected(fmt::format("drop_tower --engine liggghts: the seed was placed with its lowest point {:.4f} m "
+                                         "above the bed, not drop.height_m = {} m",
+                                         h1Actual, h1));
+    r.restTruth = rigs::dropTrueReference(last->view(r.endTime), 0, ref) - surface;
+    r.h2Truth = apexTruth - r.restTruth;
+    r.eFromH2Truth = std::sqrt(std::max(0.0, r.h2Truth) / h1);
+
+    // The camera: every frame up to the end of the replicate (rest or time limit).
+    rigs::CameraTracker tracker(dcam->camera, dcam->key, dcam->tolerance, ref);
+    std::optional<media::Image> apexImage;
+    double apexImageHeight = -1e300;
+    for (const auto& snap : *frameDump) {
+      if (snap.step < step0) continue;
+      const double t = static_cast<double>(snap.step - step0) * *dt;
+      if (t + 1e-12 < phase) continue;
+      if (t > r.endTime + 1e-12) break;
+      auto st = seedState(snap, bodyCoords, mp.mass);
+      if (!st) return std::unexpected(st.error());
+      const WorldView v = st->view(t);
+      auto img = renderer->render(v, dcam->camera, style);
+      if (!img) return std::unexpected("drop_tower camera: " + img.error());
+      auto tp = tracker.record(*img, t);
+      ++r.frames;
+      const double zCam = tp ? tp->world.z() - surface : std::nan("");
+      if (!tp) ++r.framesMissed;
+      r.track.push_back({t, zCam, rigs::dropTrueReference(v, 0, ref) - surface});
+      if (rep == 0 && t > r.impactTime && tp && zCam > apexImageHeight) {
+        apexImageHeight = zCam;
+        apexImage = std::move(*img);
+      }
+    }
+    if (auto ok = rigs::readDropTrack(r, h1, dcam->pixelSize); !ok) return std::unexpected(ok.error());
+    result.instrument.values.push_back(r.eInstrument);
+    result.truth.values.push_back(r.eFromH2Truth);
+    auto rj = rigs::dropReplicateJson(r);
+    rj["H1_actual_m"] = h1Actual;
+    result.extra["replicates"].push_back(rj);
+    runs.push_back({{"case", caseRel}, {"command", report->command}, {"steps", report->lastStep},
+                    {"liggghts_wall_seconds", report->wallSeconds}});
+    for (const char* f : {"in.seedlab", "bed.stl", "log.liggghts", "screen.txt"})
+      if (fs::exists(caseDir / f)) result.files.push_back(caseRel + "/" + f);
+    // The dumps are large and fully read into result.json / trajectory.csv: not kept.
+    fs::remove(caseDir / "truth.dump", ec);
+    fs::remove(caseDir / "frames.dump", ec);
+    if (rep == 0) {
+      if (auto ok = rigs::writeDropTrajectory(ctx.outDir / "trajectory.csv", r); !ok) return std::unexpected(ok.error());
+      result.files.push_back("trajectory.csv");
+      if (apexImage) {
+        if (auto ok = rigs::writeDropApexPng(ctx.outDir / "drop_tower_apex.png", std::move(*apexImage), *dcam,
+                                             tracker.track(), surface, h1, fps, r);
+            !ok)
+          return std::unexpected(ok.error());
+        result.files.push_back("drop_tower_apex.png");
+      }
+    }
+  }
+
+  auto& x = result.extra;
+  rigs::addDropRunExtra(x, p, *dcam,
+                        rigs::DropRunInfo{h1, *dt, surface, bedKind, &*seed, seedMat, soilMat, seedSoil, soilSoil});
+  x["preset_values"] = {{"drop.box_size_m", boxSize}};
+  x["video_frames"] = 0;
+  x["liggghts"] = {{"np", mOptions.np},
+                   {"mpi_args", mOptions.mpiArgs},
+                   {"hostfile", mOptions.hostfile},
+                   {"allow_approx", mOptions.allowApprox},
+                   {"approximate", mapping->approximate},
+                   {"model", mapping->toJson()},
+                   {"truth_dump_interval_s", static_cast<double>(truthStride) * *dt},
+                   {"truth_note", "truth (apex, impact and rest) is sampled every truth_dump_interval_s, not every step; "
+                                  "e_truth_velocity_ratio uses the samples around the contact"},
+                   {"wall_seconds", liggghtsSeconds},
+                   {"runs", runs}};
+  if (mapping->approximate) x["approximate"] = true;
+  return result;
+}
+
+std::expected<std::unique_ptr<rigs::Rig>, std::string> makeLiggghtsRig(const std::string& rig, const LaunchOptions& o) {
+  if (rig == "drop_tower") return std::make_unique<DropTowerLiggghts>(o);
+  return std::unexpected(fmt::format("rig '{}' has no LIGGGHTS backend yet (--engine liggghts runs: drop_tower)", rig));
+}
+
+}  // namespace dem::liggghts

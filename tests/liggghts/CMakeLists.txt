@@ -1,0 +1,1 @@
+seedlab_test(liggghts_tests DEPS seedlab_liggghts seedlab_rigs)

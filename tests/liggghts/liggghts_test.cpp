@@ -1,0 +1,217 @@
+// The LIGGGHTS backend: case pieces (STL, model mapping and its refusals), the dump reader and
+// the rigid fit on synthetic data, and the drop tower end to end through LIGGGHTS against the
+// closed form (a sphere of restitution e rebounds to e^2 H1; Hertz with EDEM damping gives back
+// the input e, physics.md 1.2) and against our engine's run with the same inputs.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "liggghts/case.hpp"
+#include "liggghts/rigs.hpp"
+#include "liggghts/run.hpp"
+#include "rigs/drop_tower.hpp"
+#include "rigs/params.hpp"
+#include "rigs/progress.hpp"
+
+using namespace dem;
+using namespace dem::liggghts;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path tempDir(const std::string& name) {
+  auto d = fs::temp_directory_path() / ("seedlab_liggghts_test_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+rigs::ParamSet dropParams(nlohmann::json overrides) {
+  overrides["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
+  overrides["video.enabled"] = false;
+  overrides["run.threads"] = 1;
+  auto p = rigs::resolveParams(rigs::DropTower().schema(), overrides, "test");
+  REQUIRE(p);
+  return *p;
+}
+
+std::expected<rigs::RigResult, std::string> runIn(rigs::Rig& rig, const rigs::ParamSet& params, const std::string& name) {
+  rigs::Progress progress = rigs::Progress::silent();
+  rigs::RunContext ctx;
+  ctx.params = params;
+  ctx.outDir = tempDir(name);
+  ctx.dataDir = SEEDLAB_SOURCE_DIR "/data";
+  ctx.progress = &progress;
+  return rig.run(ctx);
+}
+
+bool haveLiggghts() { return !findExecutable("liggghts").empty() && !findExecutable("mpirun").empty(); }
+
+}  // namespace
+
+TEST_CASE("liggghts: STL box faces point outward and a quad has two facets", "[liggghts]") {
+  const auto q = quad(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), 0.5, 0.25);
+  REQUIRE(q.size() == 2);
+  for (const auto& t : q) CHECK((t.b - t.a).cross(t.c - t.a).normalized().z() == Approx(1.0));
+  const Vec3 c(1.0, 2.0, 3.0);
+  const auto b = box(c, Vec3(0.1, 0.2, 0.3));
+  REQUIRE(b.size() == 12);
+  double area = 0.0;
+  for (const auto& t : b) {
+    const Vec3 n = (t.b - t.a).cross(t.c - t.a);
+    area += 0.5 * n.norm();
+    CHECK(n.dot((t.a + t.b + t.c) / 3.0 - c) > 0.0);  // outward
+  }
+  CHECK(area == Approx(2.0 * (0.2 * 0.4 + 0.2 * 0.6 + 0.4 * 0.6)));
+  const auto dir = tempDir("stl");
+  REQUIRE(writeStl(dir / "b.stl", "b", b));
+  std::ifstream f(dir / "b.stl");
+  std::string all((std::istreambuf_iterator<char>(f)), {});
+  CHECK(all.rfind("solid b", 0) == 0);
+}
+
+TEST_CASE("liggghts: model mapping refuses JKR, bonds and the multi-contact correction", "[liggghts]") {
+  const std::vector<AtomType> types = {{"soybean", Material{"soybean", 1370, 1.768e7, 0.4}},
+                                       {"soil", Material{"soil", 1950, 2.73e6, 0.2}}};
+  InteractionParams plain;
+  plain.restitution = 0.25;
+  plain.rollingFriction = 0.1;
+  InteractionParams jkr = plain;
+  jkr.surfaceEnergy = 4.436;
+  InteractionParams bonded = plain;
+  bonded.bond = BondParams{};
+  const auto p = dropParams({});
+  SECTION("plain Hertz-Mindlin + constant torque maps exactly onto hertz/history/cdt") {
+    auto m = mapContactModel(p, types, {{1, 2, plain, true}}, false, 3e-3);
+    REQUIRE(m);
+    CHECK(m->pairStyle == "model hertz tangential history rolling_friction cdt");
+    CHECK_FALSE(m->approximate);
+    const std::string block = materialBlock(types, {{1, 2, plain, true}}, *m);
+    CHECK(block.find("coefficientRestitution peratomtypepair 2 0.5 0.25 0.25 0.5") != std::string::npos);
+  }
+  SECTION("JKR is refused, or mapped to sjkr and marked approximate with --allow-approx") {
+    auto refused = mapContactModel(p, types, {{1, 2, jkr, true}}, false, 3e-3);
+    REQUIRE_FALSE(refused);
+    CHECK(refused.error().find("jkr_surface_energy") != std::string::npos);
+    CHECK(refused.error().find("--allow-approx") != std::string::npos);
+    auto approx = mapContactModel(p, types, {{1, 2, jkr, true}}, true, 3e-3);
+    REQUIRE(approx);
+    CHECK(approx->approximate);
+    CHECK(approx->pairStyle.find("cohesion sjkr") != std::string::npos);
+    // Equal force 1.5 pi gamma R* at the JKR break-point contact radius a_c: k pi a_c^2 = 1.5 pi gamma R*.
+    const double k = approx->cohesionEnergyDensity[1];
+    const double es = 1.0 / ((1 - 0.16) / types[0].material.youngsModulus() + (1 - 0.04) / types[1].material.youngsModulus());
+    const double ac = std::cbrt(9.0 * M_PI * 4.436 * 9e-6 / (2.0 * es) * (0.75 - 1.0 / std::sqrt(2.0)));
+    CHECK(k * M_PI * ac * ac == Approx(1.5 * M_PI * 4.436 * 3e-3).epsilon(1e-9));
+    // A JKR pair that never touches (soil-soil under a lone seed) is not refused.
+    CHECK(mapContactModel(p, types, {{1, 2, plain, true}, {2, 2, jkr, false}}, false, 3e-3));
+  }
+  SECTION("bonds and the multi-contact correction are refused") {
+    auto b = mapContactModel(p, types, {{1, 2, bonded, true}}, true, 3e-3);
+    REQUIRE_FALSE(b);
+    CHECK(b.error().find("bond") != std::string::npos);
+    auto p2 = p;
+    p2.set("engine.multi_contact", "average");
+    auto mc = mapContactModel(p2, types, {{1, 2, plain, true}}, true, 3e-3);
+    REQUIRE_FALSE(mc);
+    CHECK(mc.error().find("engine.multi_contact") != std::string::npos);
+  }
+}
+
+TEST_CASE("liggghts: dump reader and rigid fit recover a moving, spinning clump", "[liggghts]") {
+  const std::vector<Vec3> body = {{0.002, 0, 0}, {-0.001, 0.001, 0}, {-0.001, -0.001, 0.0005}};
+  const Quat q(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
+  const Vec3 X(0.01, -0.02, 0.15), V(0.1, 0.2, -1.5), w(3.0, -2.0, 5.0);
+  const auto dir = tempDir("dump");
+  {
+    std::ofstream f(dir / "d.dump");
+    f << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z vx vy vz radius\n";
+    f << "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+         "ITEM: ATOMS id type x y z vx vy vz radius \n";
+    for (int i : {2, 0, 1}) {  // out of id order: the reader sorts
+      const Vec3 x = X + q * body[static_cast<std::size_t>(i)], v = V + w.cross(x - X);
+      f << fmt::format("{} 1 {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 0.001\n", i + 1, x.x(), x.y(), x.z(), v.x(),
+                       v.y(), v.z());
+    }
+  }
+  auto snaps = readDump(dir / "d.dump");
+  REQUIRE(snaps);
+  REQUIRE(snaps->size() == 1);  // the empty snapshot is skipped
+  const auto& s = snaps->front();
+  CHECK(s.step == 7);
+  REQUIRE(s.atoms.size() == 3);
+  std::vector<Vec3> x, v;
+  for (const auto& a : s.atoms) x.push_back(a.x), v.push_back(a.v);
+  CHECK(s.atoms[0].id == 1);
+  const RigidFit fit = fitRigid(body, x, v);
+  CHECK(fit.residual < 1e-12);
+  CHECK((fit.position - X).norm() < 1e-12);
+  CHECK(fit.orientation.angularDistance(q) < 1e-9);
+  CHECK((fit.velocity - V).norm() < 1e-9);
+  CHECK((fit.angularVelocity - w).norm() < 1e-6);
+  CHECK_FALSE(readDump(dir / "missing.dump"));
+}
+
+TEST_CASE("liggghts: the drop tower with a sphere (e = 0.5) end to end agrees with the closed form and our engine",
+          "[liggghts][drop_tower]") {
+  if (!haveLiggghts()) {
+    WARN("SKIPPED: liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin)");
+    return;
+  }
+  constexpr double cE = 0.5;
+  const auto params = dropParams({{"run.seed_kind", "sphere"},
+                                  {"run.bed", "plane"},
+                                  {"interaction.sphere-soil.restitution", cE},
+                                  {"drop.height_m", 0.1},
+                                  {"drop.max_time_s", 0.5}});
+  DropTowerLiggghts ligg(LaunchOptions{});
+  auto rl = runIn(ligg, params, "drop_sphere_liggghts");
+  if (!rl) FAIL(rl.error());
+  rigs::DropTower ours;
+  auto ro = runIn(ours, params, "drop_sphere_ours");
+  if (!ro) FAIL(ro.error());
+  const double eL = rl->instrument.values.at(0), eO = ro->instrument.values.at(0);
+  const double tL = rl->truth.values.at(0), tO = ro->truth.values.at(0);
+  INFO("liggghts: e camera = " << eL << ", e truth (H2) = " << tL << "; ours: e camera = " << eO << ", e truth = " << tO);
+  CHECK(rl->engine == "liggghts 3.8");
+  CHECK(std::abs(eL - cE) <= 0.03 * cE);
+  CHECK(std::abs(tL - cE) <= 0.03 * cE);
+  CHECK(std::abs(eL - eO) <= 0.03 * eO);
+  CHECK(std::abs(tL - tO) <= 0.03 * tO);
+  const auto& rep = rl->extra["replicates"][0];
+  CHECK(std::abs(rep["H1_actual_m"].get<double>() - 0.1) < 1e-9);
+  CHECK(fs::exists(fs::temp_directory_path() / "seedlab_liggghts_test_drop_sphere_liggghts" / "liggghts/rep0/in.seedlab"));
+  WARN("drop tower sphere e = 0.5: liggghts camera " << eL << " truth " << tL << "; seedlab camera " << eO << " truth "
+                                                     << tO);
+}
+
+// A clump released in its template orientation lands the same way on both engines, so its rebound
+// is deterministic and the engines can be compared replicate by replicate. (In a random
+// orientation the tumbling rebound is chaotic: single replicates differ by up to 2x between the
+// engines and a mean over a few replicates is no test; see liggghts/README.md.)
+TEST_CASE("liggghts: each seed clump dropped in its template orientation rebounds alike on both engines",
+          "[liggghts][drop_tower][.slow]") {
+  if (!haveLiggghts()) {
+    WARN("SKIPPED: liggghts or mpirun is not on PATH");
+    return;
+  }
+  for (const char* kind : {"soybean", "red_bean", "kidney_bean"}) {
+    const auto params = dropParams({{"run.seed_kind", kind}, {"run.bed", "plane"}, {"engine.coulomb", "total_normal"},
+                                    {"seed.orientation", "fixed"}, {"drop.max_time_s", 1.0}});
+    DropTowerLiggghts ligg(LaunchOptions{});
+    auto rl = runIn(ligg, params, std::string("drop_fixed_") + kind + "_liggghts");
+    if (!rl) FAIL(rl.error());
+    rigs::DropTower ours;
+    auto ro = runIn(ours, params, std::string("drop_fixed_") + kind + "_ours");
+    if (!ro) FAIL(ro.error());
+    WARN(kind << " fixed orientation: liggghts camera " << rl->instrument.values[0] << " truth " << rl->truth.values[0]
+              << " v-ratio " << rl->extra["replicates"][0]["e_truth_velocity_ratio"] << "; seedlab camera "
+              << ro->instrument.values[0] << " truth " << ro->truth.values[0] << " v-ratio "
+              << ro->extra["replicates"][0]["e_truth_velocity_ratio"]);
+    CHECK(std::abs(rl->instrument.mean() - ro->instrument.mean()) <= 0.03 * ro->instrument.mean());
+  }
+}
