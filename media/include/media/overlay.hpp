@@ -94,9 +94,10 @@ class Overlay {
   /// translucent white background.
   void scaleBar(Point bottomLeft, double lengthPx, std::string_view label,
                 Color color = {0.0, 0.0, 0.0, 1.0});
-  /// A full-width banner across the top with a title and an optional subtitle (teaching demos).
+  /// A full-width opaque banner across the top with a title and an optional subtitle (teaching
+  /// demos); it hides whatever caption the frame had underneath.
   void banner(std::string_view title, std::string_view subtitle = {},
-              Color background = {0.10, 0.20, 0.35, 0.85}, Color textColor = {1.0, 1.0, 1.0, 1.0});
+              Color background = {0.10, 0.20, 0.35, 1.0}, Color textColor = {1.0, 1.0, 1.0, 1.0});
 
  private:
   struct Impl;
