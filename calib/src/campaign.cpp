@@ -355,6 +355,11 @@ std::expected<CampaignPlan, std::string> planFromJson(const nlohmann::json& doc,
     if (!f.is_object() || !f.contains("key") || !f["key"].is_string())
       return fail(fmt::format("factor {}: key 'key' (a rig parameter) is required", idx));
     cf.key = f["key"].get<std::string>();
+    for (auto it = f.begin(); it != f.end(); ++it)
+      if (it.key() != "key" && it.key() != "name" && it.key() != "levels" && it.key() != "low" && it.key() != "high")
+        return fail(fmt::format("factor {} ('{}'): unknown key '{}' (allowed: key, name, levels, low, high; in TOML a key "
+                                "written after a [[factor]] table belongs to that table: move top-level keys above it)",
+                                idx, cf.key, it.key()));
     cf.name = f.value("name", shortName(cf.key));
     if (f.contains("levels")) {
       for (const auto& v : f["levels"]) {
@@ -379,6 +384,8 @@ std::expected<CampaignPlan, std::string> planFromJson(const nlohmann::json& doc,
       for (const auto& x : row) v.push_back(x.get<double>());
       p.pathPoints.push_back(v);
     }
+  if (p.design == "path" && p.pathPoints.empty())
+    return fail("design = 'path' needs a top-level 'path' list of points (one value per factor, natural units)");
   if (doc.contains("set")) p.fixed = doc["set"];
   return p;
 }

@@ -34,7 +34,9 @@ const std::vector<DemoScript>& scripts() {
        {{"The apparatus", {"Seeds lie on the soil in a box that is tilted", "slowly and uniformly about one axis."}},
         {"The instrument", {"An inclinometer reads the tilt angle;", "a slip detector watches the seeds and stops", "the tilt when they begin to slide."}},
         {"The number", {"mu = tan(theta)", "the tilt angle at slip gives the apparent", "static friction coefficient."}}},
-       nlohmann::json::object()},
+       // Kidney beans: a soybean laid on the flat quick bed can roll into a rest and never slip
+       // up to 60 deg (README, tilt sweeps), which would end the demo without a number.
+       {{"run.seed_kind", "kidney_bean"}}},
       {"ramp_45",
        "45 degree ramp: seed-soil rolling friction",
        {{"The apparatus", {"A seed is released at the top of a 45 degree,", "100 mm incline and rolls out onto the soil."}},

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "calib/campaign.hpp"
 #include "cli/config_loader.hpp"
 #include "rigs/params.hpp"
 
@@ -109,4 +110,43 @@ TEST_CASE("the resolved config written as TOML loads back to the same values", "
   auto back = cli::loadConfig(testSchema(), f, {}, nlohmann::json::object());
   REQUIRE(back);
   CHECK(back->json() == p->json());
+}
+
+TEST_CASE("every shipped campaign plan parses and gives the design's standard run count", "[cli][calib]") {
+  // Box-Behnken with k factors: 2k(k-1) edge runs + centre points; a given path: its points; a
+  // single-factor sweep: its levels.
+  int plans = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(SEEDLAB_SOURCE_DIR) / "calib" / "plans")) {
+    if (e.path().extension() != ".toml") continue;
+    ++plans;
+    INFO(e.path().string());
+    auto doc = dem::cli::loadTomlDocument(e.path());
+    REQUIRE(doc);
+    auto plan = dem::calib::planFromJson(*doc, e.path().string());
+    REQUIRE(plan);
+    auto design = dem::calib::campaignDesign(*plan);
+    REQUIRE(design);
+    const auto k = static_cast<int>(plan->factors.size());
+    const int runs = design->runCount();
+    if (plan->design == "box_behnken") CHECK(runs == 2 * k * (k - 1) + plan->centrePoints);
+    if (plan->design == "path") CHECK(runs == static_cast<int>(plan->pathPoints.size()));
+    if (plan->design == "sweep") CHECK(runs == static_cast<int>(plan->factors.front().levels.size()));
+    CHECK(runs > 0);
+  }
+  CHECK(plans >= 11);
+}
+
+TEST_CASE("a plan key written after a [[factor]] table is refused with the TOML explanation", "[cli][calib]") {
+  const auto path = std::filesystem::temp_directory_path() / ("seedlab_plan_" + std::to_string(::getpid()) + ".toml");
+  {
+    std::ofstream f(path);
+    f << "name = \"p\"\nrig = \"drop_tower\"\ndesign = \"path\"\n[[factor]]\nkey = \"a.b\"\nlow = 0\nhigh = 1\npath = [[0.5]]\n";
+  }
+  auto doc = dem::cli::loadTomlDocument(path);
+  REQUIRE(doc);
+  auto plan = dem::calib::planFromJson(*doc, path.string());
+  REQUIRE_FALSE(plan);
+  CHECK(plan.error().find("unknown key 'path'") != std::string::npos);
+  CHECK(plan.error().find("belongs to that table") != std::string::npos);
+  std::filesystem::remove(path);
 }
