@@ -48,7 +48,16 @@ const std::vector<DemoScript>& scripts() {
        {{"The apparatus", {"Soil in a split ring is pressed by a normal load", "and the lower half is sheared at constant speed."}},
         {"The instrument", {"A servo holds the normal load; a load cell reads", "the shear force against the displacement."}},
         {"The number", {"The peak shear stress at each normal load;", "tau = c + sigma tan(phi) gives the cohesion c", "and the friction angle phi."}}},
-       nlohmann::json::object()},
+       // Three loads on a 20 x 10 mm sample (about 180 particles) sheared 3 mm at 0.05 m/s, so
+       // that the demo fits its two minutes; the film (first load) runs 20 times slowed down.
+       {{"shear.diameter_m", 0.02},
+        {"shear.height_m", 0.01},
+        {"shear.speed_m_s", 0.05},
+        {"shear.displacement_m", 0.003},
+        {"shear.normal_loads_kPa", {50.0, 100.0, 200.0}},
+        {"shear.settle_max_s", 0.08},
+        {"shear.consolidation_max_s", 0.1},
+        {"video.slowmo", 20.0}}},
       {"piling_box",
        "Piling box: seed-soil angle of repose",
        {{"The apparatus", {"Seeds settle in a charging box on the soil;", "the insert plate is lifted at 0.5 m/s", "and the seeds flow out into a heap."}},
@@ -113,11 +122,18 @@ class DemoComposer final : public FilmDirector {
       const double s = mHeight / 720.0;
       ov.text({0.5 * mWidth, 0.22 * mHeight}, "The result", {.size = 44 * s, .color = cWhite, .bold = true, .anchor = media::Anchor::Centre});
       std::string unit = r.unit == "1" ? "" : " " + r.unit;
+      // A rig that reads at one of several conditions (the shear box's report load) says which.
+      if (const auto at = r.extra.find("report_load_kPa"); at != r.extra.end())
+        unit += fmt::format(" (normal load {:.4g} kPa)", at->get<double>());
       std::vector<std::string> lines = {
           fmt::format("instrument: {} = {:.4g}{}", r.quantity, r.instrument.mean(), unit),
           fmt::format("truth (engine state): {:.4g}{}", r.truth.mean(), unit),
       };
       if (!mClosing.empty()) lines.push_back(mClosing);
+      if (const auto mc = r.extra.find("mohr_coulomb"); mc != r.extra.end() && mc->contains("cohesion_kPa"))
+        lines.push_back(fmt::format("tau = c + sigma tan(phi): c = {:.3g} kPa, phi = {:.3g} deg ({} loads)",
+                                    (*mc)["cohesion_kPa"].get<double>(), (*mc)["friction_angle_deg"].get<double>(),
+                                    (*mc)["points"].get<int>()));
       double y = 0.38 * mHeight;
       for (const auto& l : lines) {
         ov.text({0.5 * mWidth, y}, l, {.size = 30 * s, .color = cWhite, .anchor = media::Anchor::Centre});

@@ -1,8 +1,9 @@
 // DirectShearBox. Fast cases: the Mohr-Coulomb fit against textbook numbers; the engine's
 // dead-weight platen (ServoMode::DeadWeight) against Newton's second law (free fall under its
 // load: z = z0 - W t^2 / 2m) and against force balance (on a column of spheres its load cell
-// reads W, the floor W + the spheres' weight). Simulation cases on a tiny sample (20 mm x 10 mm,
-// about 200 particles) sheared fast (0.1 m/s, 2 mm) are [.slow] (a minute or more each on this
+// reads W, the floor W + the spheres' weight). Simulation cases on the quick preset's sample
+// (30 mm x 12 mm, a few hundred particles, 0.02 m/s over 6 mm; a 20 mm sample sheared at 0.1 m/s
+// was too small and too fast to be quasi-static) are [.slow] (3 to 10 minutes each on this
 // machine): the dead weight holds each normal load within 2 % over the shear stage; a
 // cohesionless assembly has a Mohr-Coulomb intercept indistinguishable from zero (Coulomb
 // friction alone gives tau proportional to sigma); cohesion (JKR + bonds) lifts the intercept;
@@ -33,18 +34,14 @@ std::filesystem::path tempDir(const std::string& name) {
   return d;
 }
 
-nlohmann::json tinySample() {
-  return {{"shear.diameter_m", 0.02},     {"shear.height_m", 0.01},
-          {"shear.speed_m_s", 0.1},       {"shear.displacement_m", 0.002},
-          {"shear.settle_max_s", 0.08},   {"shear.consolidation_max_s", 0.1},
-          {"shear.load_cell_interval_m", 0.1e-3}, {"engine.time_step_fraction", 0.35}};
-}
+/// The quick preset's sample and shear travel, as the README's figures were measured.
+nlohmann::json quickSample() { return {{"run.preset", "quick"}}; }
 
 std::expected<RigResult, std::string> runShear(nlohmann::json overrides, const std::string& name) {
   DirectShearBox rig;
   overrides["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
   overrides["video.enabled"] = false;
-  overrides["run.threads"] = 1;
+  overrides["run.threads"] = 2;
   auto params = resolveParams(rig.schema(), overrides, "test");
   if (!params) return std::unexpected(params.error());
   Progress progress = std::getenv("SEEDLAB_TEST_VERBOSE") ? Progress(stderr, false) : Progress::silent();
@@ -150,7 +147,7 @@ TEST_CASE("A dead-weight platen falls freely at W / m and rests on a sphere colu
 
 TEST_CASE("direct shear: servo holds the load, cohesionless intercept is zero within its 95 % interval",
           "[rig][shear][.slow]") {
-  auto o = tinySample();
+  auto o = quickSample();
   o["shear.normal_loads_kPa"] = {50.0, 100.0, 200.0};
   o["interaction.soil-soil.jkr_surface_energy_J_m2"] = 0.0;
   o["shear.bonds"] = false;
@@ -175,7 +172,7 @@ TEST_CASE("direct shear: servo holds the load, cohesionless intercept is zero wi
 }
 
 TEST_CASE("direct shear: JKR and bonds give a clearly positive intercept", "[rig][shear][.slow]") {
-  auto o = tinySample();
+  auto o = quickSample();
   o["shear.normal_loads_kPa"] = {50.0, 100.0, 200.0};
   o["shear.bonds"] = true;
   auto r = runShear(o, "cohesive");
@@ -187,7 +184,7 @@ TEST_CASE("direct shear: JKR and bonds give a clearly positive intercept", "[rig
 }
 
 TEST_CASE("direct shear: one load (diagnostic)", "[.diag]") {
-  auto o = tinySample();
+  auto o = quickSample();
   o["shear.normal_loads_kPa"] = {100.0};
   o["interaction.soil-soil.jkr_surface_energy_J_m2"] = 0.0;
   o["shear.bonds"] = false;
@@ -197,18 +194,19 @@ TEST_CASE("direct shear: one load (diagnostic)", "[.diag]") {
 }
 
 TEST_CASE("direct shear: halving the shear speed changes the peak by less than 5 %", "[rig][shear][.slow]") {
-  auto o = tinySample();
+  auto o = quickSample();
   o["shear.normal_loads_kPa"] = {100.0};
   o["interaction.soil-soil.jkr_surface_energy_J_m2"] = 0.0;
   o["shear.bonds"] = false;
+  o["shear.speed_m_s"] = 0.02;
   auto fast = runShear(o, "fast");
-  o["shear.speed_m_s"] = 0.05;
+  o["shear.speed_m_s"] = 0.01;
   auto slow = runShear(o, "slow");
   if (!fast) FAIL(fast.error());
   if (!slow) FAIL(slow.error());
   const double pf = fast->instrument.values[0], ps = slow->instrument.values[0];
   const double change = std::abs(ps - pf) / pf;
-  WARN("[shear speed] peak at 0.1 m/s " << pf << " kPa, at 0.05 m/s " << ps << " kPa, change " << 100 * change
+  WARN("[shear speed] peak at 0.02 m/s " << pf << " kPa, at 0.01 m/s " << ps << " kPa, change " << 100 * change
                                          << " %");
   CHECK(change < 0.05);
 }
