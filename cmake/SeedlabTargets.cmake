@@ -67,5 +67,10 @@ function(seedlab_test name)
   target_compile_definitions(${name} PRIVATE
     SEEDLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     SEEDLAB_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+  # The sanitizer build (-O1, ASan + UBSan) runs the rig simulations 10-20x slower than Release.
+  set(_timeout 600)
+  if(SEEDLAB_SANITIZE)
+    set(_timeout 2400)
+  endif()
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT ${_timeout})
 endfunction()

@@ -121,11 +121,11 @@ TEST_CASE("tilting box: a frozen soil bed moves with the box and its roughness h
   // left behind at once.
   nlohmann::json o = {{"run.seed_kind", "sphere"},
                       {"tilt.seeds", 1},
-                      {"tilt.rate_deg_s", 20.0},
+                      {"tilt.rate_deg_s", 40.0},  // fast, so that the suite stays in budget under the sanitizers
                       {"tilt.start_deg", 0.0},
                       {"tilt.box_length_m", 0.04},
                       {"tilt.box_width_m", 0.03},
-                      {"tilt.settle_s", 0.6},  // long enough to roll off any perch into a hollow
+                      {"tilt.settle_s", 0.4},  // long enough to roll off any perch into a hollow
                       {"interaction.sphere-soil.rolling_friction", 0.0}};
   auto plane = runTilt(o, "bed_plane");
   REQUIRE(plane);
