@@ -2,7 +2,9 @@
 // public API (engine/include/dem) at a published or analytic set-up and compares what it measures
 // with an expectation computed here from the closed form, the conservation law or the published
 // number (physics.md sections 1-6). Nothing here calls the engine's own model kernels for an
-// expected value, so a wrong kernel cannot agree with itself.
+// expected value, so a wrong kernel cannot agree with itself. The set-ups that tests/engine
+// shares are declared in dem/verification_scenarios.hpp and defined here outside the anonymous
+// namespace.
 #include "dem/verification.hpp"
 
 #include <btBulletCollisionCommon.h>
@@ -21,6 +23,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "dem/verification_scenarios.hpp"
 #include "dem/world.hpp"
 
 namespace dem::verify {
@@ -31,9 +34,7 @@ constexpr double cG = 9.81;
 constexpr double cNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Thrown inside a case when it cannot go on (a StepError, a set-up that did not happen).
-struct CaseFailure : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using CaseFailure = ScenarioError;
 
 void ok(const std::expected<void, StepError>& r) {
   if (!r) throw CaseFailure("step failed: " + r.error().message);
@@ -42,9 +43,10 @@ void ok(const std::expected<void, std::string>& r) {
   if (!r) throw CaseFailure(r.error());
 }
 
-// ---- set-up helpers ------------------------------------------------------------------------
+}  // namespace
 
-/// Material from Young's modulus E (Pa), Poisson nu and density rho (kg/m^3).
+// ---- set-up helpers (verification_scenarios.hpp) ---------------------------------------------
+
 Material materialE(const std::string& name, double E, double nu, double rho) {
   Material m;
   m.name = name;
@@ -54,18 +56,17 @@ Material materialE(const std::string& name, double E, double nu, double rho) {
   return m;
 }
 
-/// A practically rigid wall material (E* -> E_particle / (1 - nu^2)).
 Material rigidMaterial() { return materialE("rigid", 1e25, 0.25, 1e4); }
 
-/// 1/E* = (1 - nu_i^2)/E_i + (1 - nu_j^2)/E_j (physics.md 1.1) (unit: Pa).
+Material seedMaterial() { return materialE("seed", 1e8, 0.3, 1100); }
+
 double eStarOf(const Material& a, const Material& b) {
   return 1.0 / ((1.0 - a.poisson * a.poisson) / a.youngsModulus() + (1.0 - b.poisson * b.poisson) / b.youngsModulus());
 }
 
 double sphereMass(double rho, double r) { return rho * 4.0 / 3.0 * cPi * r * r * r; }
 
-/// Infinite plane through `point` with outward unit normal `n` (a Bullet static plane).
-WallDef planeWall(const Vec3& n, const Vec3& point, MaterialId m, const std::string& name = "plane") {
+WallDef planeWall(const Vec3& n, const Vec3& point, MaterialId m, const std::string& name) {
   WallDef d;
   const Vec3 nn = n.normalized();
   d.shape = std::make_shared<btStaticPlaneShape>(btVector3(nn.x(), nn.y(), nn.z()), nn.dot(point));
@@ -74,7 +75,7 @@ WallDef planeWall(const Vec3& n, const Vec3& point, MaterialId m, const std::str
   return d;
 }
 
-InteractionParams interaction(double e, double mu, double muR = 0.0) {
+InteractionParams interaction(double e, double mu, double muR) {
   InteractionParams ip;
   ip.restitution = e;
   ip.staticFriction = mu;
@@ -82,10 +83,6 @@ InteractionParams interaction(double e, double mu, double muR = 0.0) {
   return ip;
 }
 
-/// Hertz closed form of an elastic impact (physics.md 6) at approach speed v.
-struct HertzImpact {
-  double deltaMax = 0.0, forceMax = 0.0, contactTime = 0.0;
-};
 HertzImpact hertzImpact(double mStar, double rStar, double eStar, double v) {
   HertzImpact h;
   h.deltaMax = std::pow(15.0 * mStar * v * v / (16.0 * eStar * std::sqrt(rStar)), 0.4);
@@ -94,10 +91,31 @@ HertzImpact hertzImpact(double mStar, double rStar, double eStar, double v) {
   return h;
 }
 
-/// Static Hertz overlap under a normal load N (unit: m).
 double hertzOverlap(double N, double eStar, double rStar) { return std::pow(3.0 * N / (4.0 * eStar * std::sqrt(rStar)), 2.0 / 3.0); }
 
+namespace {
+
 std::size_t at(BodyIndex b) { return static_cast<std::size_t>(b); }
+
+/// The planes of the box [0, L]^3, normals pointing into it: the floor, the lid z = L if
+/// `lid`, then x = 0, x = L, y = 0, y = L.
+void addBoxWalls(World& w, MaterialId id, double L, bool lid) {
+  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
+  if (lid) w.addWall(planeWall(-Vec3::UnitZ(), Vec3(0, 0, L), id, "lid"));
+  w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
+  w.addWall(planeWall(-Vec3::UnitX(), Vec3(L, 0, 0), id, "x1"));
+  w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
+  w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, L, 0), id, "y1"));
+}
+
+/// A 64-bit linear congruential generator (Knuth's MMIX constants): uniform doubles in [0, 1).
+struct Lcg {
+  std::uint64_t seed;
+  double operator()() {
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  }
+};
 
 // ---- rows ----------------------------------------------------------------------------------
 
@@ -225,7 +243,7 @@ const Material cSteel = materialE("steel", 2.08e11, 0.30, 7850);
 const Material cPolyethylene = materialE("polyethylene", 1.0e9, 0.40, 1400);
 const Material cNylon = materialE("nylon", 2.5e9, 0.40, 1000);
 const Material cCopper = materialE("copper", 1.2e11, 0.35, 8900);
-const Material cSeed = materialE("seed", 1e8, 0.3, 1100);
+const Material cSeed = seedMaterial();
 
 void caseChungOoi1(Rows& rows) {
   struct Published {
@@ -451,18 +469,8 @@ void caseEnergy(Rows& rows) {
   World w(s);
   const MaterialId id = w.addMaterial(materialE("soft", 1e7, 0.3, 1000));
   w.setInteraction(id, id, interaction(1.0, 0.0));
-  const double L = 0.05;
-  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
-  w.addWall(planeWall(-Vec3::UnitZ(), Vec3(0, 0, L), id, "lid"));
-  w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
-  w.addWall(planeWall(-Vec3::UnitX(), Vec3(L, 0, 0), id, "x1"));
-  w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
-  w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, L, 0), id, "y1"));
-  std::uint64_t seed = 42;
-  auto rnd = [&] {
-    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(seed >> 11) * 0x1.0p-53;
-  };
+  addBoxWalls(w, id, 0.05, true);
+  Lcg rnd{42};
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j)
       for (int k = 0; k < 4; ++k)
@@ -511,18 +519,17 @@ struct JkrCurve {
   }
 };
 
-const Material cSoft = materialE("soft", 1e7, 0.3, 1100);
-constexpr double cJkrGamma = 0.05, cJkrR = 0.005;
+}  // namespace
 
-JkrCurve jkrCurve() { return {cJkrGamma, eStarOf(cSoft, cSoft), cJkrR}; }
+Material jkrMaterial() { return materialE("soft", 1e7, 0.3, 1100); }
 
-/// A JKR sphere (R = 5 mm, gamma = 0.05 J/m^2) with its centre at R - delta over the plane z = 0.
-World jkrWorld(double delta, const Vec3& g, double e = 0.3) {
+World jkrWorld(double delta, const Vec3& g, double e, JkrVersion version) {
   WorldSettings s;
   s.gravity = g;
   s.timeStep = 2e-6;
+  s.jkrVersion = version;
   World w(s);
-  const MaterialId id = w.addMaterial(cSoft);
+  const MaterialId id = w.addMaterial(jkrMaterial());
   InteractionParams ip = interaction(e, 0.5);
   ip.surfaceEnergy = cJkrGamma;
   w.setInteraction(id, id, ip);
@@ -531,11 +538,17 @@ World jkrWorld(double delta, const Vec3& g, double e = 0.3) {
   return w;
 }
 
+namespace {
+
+const Material cSoft = jkrMaterial();
+
+JkrCurve jkrCurve() { return {cJkrGamma, eStarOf(cSoft, cSoft), cJkrR}; }
+
 /// Normal force of the plane on the sphere (along +z) at overlap delta, first step. e = 1 (no
 /// contact damping): the sphere starts to move within that step, and with damping the force
 /// would include c_n v (0.1 % at a^3 = 16 L^3 with dt = 2e-6 s).
 double jkrForceAt(double delta) {
-  World w = jkrWorld(delta, Vec3::Zero(), 1.0);
+  World w = jkrWorld(delta, Vec3::Zero(), 1.0, JkrVersion::V1);
   ok(w.step());
   return -w.wallLoad(0).force.z();
 }
@@ -587,10 +600,11 @@ void caseJkrResting(Rows& rows) {
   rows.add("residual vertical speed", 0.0, std::abs(w.view().bodies.velocity[0].z()), 1e-6, "at rest", "m/s");
 }
 
+}  // namespace
+
 // ---- bonds -----------------------------------------------------------------------------------
 
-const Material cRock = materialE("rock", 1e8, 0.25, 2500);
-constexpr double cBondR = 0.002, cBondGap = 1e-4;
+Material bondMaterial() { return materialE("rock", 1e8, 0.25, 2500); }
 
 BondParams bondParams() {
   BondParams b;
@@ -604,14 +618,12 @@ BondParams bondParams() {
   return b;
 }
 
-/// Two spheres R = 2 mm along x, 0.1 mm apart (bonded through the gap), no gravity, dt = 1e-7 s,
-/// given velocities +-v along x and spins +-w about x.
 World bondedPair(double v, double w) {
   WorldSettings s;
   s.gravity = Vec3::Zero();
   s.timeStep = 1e-7;
   World world(s);
-  const MaterialId id = world.addMaterial(cRock);
+  const MaterialId id = world.addMaterial(bondMaterial());
   InteractionParams ip = interaction(0.5, 0.5);
   ip.bond = bondParams();
   world.setInteraction(id, id, ip);
@@ -621,6 +633,10 @@ World bondedPair(double v, double w) {
   world.setBodyVelocity(1, Vec3(v, 0, 0), Vec3(w, 0, 0));
   return world;
 }
+
+namespace {
+
+const Material cRock = bondMaterial();
 
 void caseBondElastic(Rows& rows) {
   const BondParams bp = bondParams();
@@ -711,40 +727,39 @@ void caseBondShear(Rows& rows) {
            fmt::format("peak stress {:.4g} Pa", peakBelow * cBondR / J));
 }
 
+}  // namespace
+
 // ---- rolling resistance ----------------------------------------------------------------------
 
-constexpr double cRollingDt = 2e-6;  ///< time step of the rolling cases (unit: s)
-
-struct RollingRun {
-  double v0 = 0.0, v1 = 0.0, t = 0.0, displacement = 0.0;
-  int spinFlips = 0;         ///< spin reversals in the second half of the run
-  double maxLateSpin = 0.0;  ///< max |omega_y| in the second half (rad/s)
-};
-
-/// A sphere (R = 5 mm, E = 1e8 Pa) on a plane tilted by theta (gravity tilted) from the static
-/// Hertz overlap with downhill speed v0 rolling; 0.01 s to settle, then `duration` measured.
-RollingRun rollOnPlane(double thetaDeg, double v0, double muR, RollingModel model, double duration) {
+World sphereOnIncline(double thetaDeg, const InteractionParams& ip) {
   const double th = thetaDeg * cPi / 180.0;
   WorldSettings s;
   s.gravity = Vec3(cG * std::sin(th), 0.0, -cG * std::cos(th));
   s.timeStep = cRollingDt;
   World w(s);
-  const MaterialId id = w.addMaterial(cSeed);
+  const Material m = seedMaterial();
+  const MaterialId id = w.addMaterial(m);
+  w.setInteraction(id, id, ip);
+  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id));
+  const double R = cRollingR;
+  const double delta = hertzOverlap(sphereMass(m.density, R) * cG * std::cos(th), eStarOf(m, m), R);
+  w.addSphere(Vec3(0, 0, R - delta), R, id);
+  return w;
+}
+
+RollingRun rollOnPlane(double thetaDeg, double v0, double muR, RollingModel model, double duration) {
   InteractionParams ip = interaction(0.3, 0.9, muR);
   ip.rolling = model;
   ip.rollingDamping = 0.3;
-  w.setInteraction(id, id, ip);
-  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id));
-  const double R = 0.005;
-  const double delta = hertzOverlap(sphereMass(cSeed.density, R) * cG * std::cos(th), eStarOf(cSeed, cSeed), R);
-  const BodyIndex b = w.addSphere(Vec3(0, 0, R - delta), R, id);
-  w.setBodyVelocity(b, Vec3(v0, 0, 0), Vec3(0, v0 / R, 0));
+  World w = sphereOnIncline(thetaDeg, ip);
+  const double R = cRollingR;
+  w.setBodyVelocity(0, Vec3(v0, 0, 0), Vec3(0, v0 / R, 0));
   RollingRun r;
   ok(w.advance(0.01));
   r.v0 = w.view().bodies.velocity[0].x();
   const double x0 = w.view().bodies.position[0].x(), t0 = w.time();
   double lastSign = 0.0;
-  const auto steps = static_cast<int>(std::lround(duration / s.timeStep));
+  const auto steps = static_cast<int>(std::lround(duration / cRollingDt));
   const double thr = 1e-3 * std::max(std::abs(v0) / R, 1.0);  // a flip needs 1e-3 of the rolling rate
   for (int k = 0; k < steps; ++k) {
     ok(w.step());
@@ -759,6 +774,8 @@ RollingRun rollOnPlane(double thetaDeg, double v0, double muR, RollingModel mode
   r.displacement = w.view().bodies.position[0].x() - x0;
   return r;
 }
+
+namespace {
 
 void caseRollingPlane(Rows& rows) {
   const double muR = 0.05;
@@ -805,9 +822,28 @@ void caseRollingTypeC(Rows& rows) {
   rows.add("largest spin in the second half", 0.0, r.maxLateSpin, 1e-3 * v0 / R, src, "rad/s");
 }
 
+}  // namespace
+
 // ---- clumps ----------------------------------------------------------------------------------
 
-/// RK4 of Euler's equations I dw/dt = (I w) x w in the body frame.
+ClumpTemplate asymmetricClump() {
+  ClumpTemplate t;
+  t.name = "asym";
+  t.centres = {Vec3(0, 0, 0), Vec3(0.004, 0.001, 0), Vec3(-0.001, 0.003, 0.002)};
+  t.radii = {0.003, 0.002, 0.0015};
+  return t;
+}
+
+World spinningClump(const Vec3& omega0) {
+  WorldSettings s;
+  s.gravity = Vec3::Zero();
+  s.timeStep = 1e-5;
+  World w(s);
+  const MaterialId id = w.addMaterial(seedMaterial());
+  w.addClump(asymmetricClump(), id, Pose::Identity(), Vec3::Zero(), omega0);
+  return w;
+}
+
 Vec3 eulerRk4(Vec3 w, const Vec3& I, double t, int n) {
   const double h = t / n;
   auto f = [&](const Vec3& x) { return Vec3(I.cwiseProduct(x).cross(x).cwiseQuotient(I)); };
@@ -818,18 +854,12 @@ Vec3 eulerRk4(Vec3 w, const Vec3& I, double t, int n) {
   return w;
 }
 
+namespace {
+
 void caseClumpPrecession(Rows& rows) {
-  WorldSettings s;
-  s.gravity = Vec3::Zero();
-  s.timeStep = 1e-5;
-  World w(s);
-  const MaterialId id = w.addMaterial(materialE("seed", 1e8, 0.3, 1100));
-  ClumpTemplate t;
-  t.name = "asym";
-  t.centres = {Vec3(0, 0, 0), Vec3(0.004, 0.001, 0), Vec3(-0.001, 0.003, 0.002)};
-  t.radii = {0.003, 0.002, 0.0015};
   const Vec3 omega0(20.0, 3.0, -7.0);
-  const BodyIndex b = w.addClump(t, id, Pose::Identity(), Vec3::Zero(), omega0);
+  World w = spinningClump(omega0);
+  const BodyIndex b = 0;
   const Vec3 I = w.bodyInertia(b);
   rows.require(I.x() < I.y() && I.y() < I.z(), "three different principal moments");
   const Vec3 wb0 = w.view().bodies.orientation[0].conjugate() * omega0;
@@ -847,9 +877,9 @@ void caseClumpPrecession(Rows& rows) {
            "conservation (torque-free)", "-");
 }
 
-/// Downhill displacement (m) of a flat three-sphere clump (mu = 0.4) on a plane tilted by theta,
-/// in 0.1 s after 0.05 s of settling.
-double clumpSlide(double thetaDeg, double mu) {
+}  // namespace
+
+double clumpSlide(double thetaDeg, double mu, double duration) {
   ClumpTemplate t;
   t.name = "tri";
   const double r = 0.002, a = 0.003;
@@ -860,20 +890,22 @@ double clumpSlide(double thetaDeg, double mu) {
   s.gravity = Vec3(cG * std::sin(th), 0.0, -cG * std::cos(th));
   s.timeStep = 2e-6;
   World w(s);
-  const MaterialId id = w.addMaterial(cSeed);
+  const MaterialId id = w.addMaterial(seedMaterial());
   w.setInteraction(id, id, interaction(0.3, mu));
   w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id));
   w.addClump(t, id, Pose(Eigen::Translation3d(0, 0, r - 1e-6)));
   ok(w.advance(0.05));
   const double x0 = w.view().bodies.position[0].x();
-  ok(w.advance(0.1));
+  ok(w.advance(duration));
   return w.view().bodies.position[0].x() - x0;
 }
+
+namespace {
 
 void caseClumpIncline(Rows& rows) {
   // Bisection of the tilt at which the clump slides (moves more than 10 um in 0.1 s).
   const double mu = 0.4, thetaC = std::atan(mu) * 180.0 / cPi;
-  auto slides = [&](double deg) { return clumpSlide(deg, mu) > 1e-5; };
+  auto slides = [&](double deg) { return clumpSlide(deg, mu, 0.1) > 1e-5; };
   double lo = thetaC - 2.0, hi = thetaC + 2.0;
   if (slides(lo) || !slides(hi)) throw CaseFailure("clump incline: atan(mu) +- 2 deg does not bracket the slip");
   for (int k = 0; k < 5; ++k) {
@@ -990,28 +1022,21 @@ void caseWallServo(Rows& rows) {
   rows.add("floor force", servo.targetForce + weight, -w.wallLoad(0).force.z(), 0.01, "target + weight of 6 spheres", "N");
 }
 
+}  // namespace
+
 // ---- determinism and checkpoints ---------------------------------------------------------------
 
-/// A small settling bed: 343 spheres and 20 two-sphere clumps in a box, gravity, friction, rolling.
-World makeBed(int threads, bool record = false) {
+World makeBed(int threads, bool record, MultiContact mode) {
   WorldSettings s;
+  s.multiContact = mode;
   s.timeStep = 1e-5;
   s.threads = threads;
   s.recordContacts = record;
   World w(s);
   const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
   w.setInteraction(id, id, interaction(0.3, 0.5, 0.03));
-  const double L = 0.03;
-  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
-  w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
-  w.addWall(planeWall(-Vec3::UnitX(), Vec3(L, 0, 0), id, "x1"));
-  w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
-  w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, L, 0), id, "y1"));
-  std::uint64_t seed = 7;
-  auto rnd = [&] {
-    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(seed >> 11) * 0x1.0p-53;
-  };
+  addBoxWalls(w, id, 0.03, false);
+  Lcg rnd{7};
   for (int i = 0; i < 7; ++i)
     for (int j = 0; j < 7; ++j)
       for (int k = 0; k < 7; ++k) {
@@ -1046,13 +1071,14 @@ std::vector<double> stateWords(const World& w) {
   return out;
 }
 
-/// Number of state words whose bits differ (all of them if the sizes differ).
 double differingWords(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size()) return static_cast<double>(std::max(a.size(), b.size()));
   std::size_t n = 0;
   for (std::size_t k = 0; k < a.size(); ++k) n += std::memcmp(&a[k], &b[k], sizeof(double)) != 0 ? 1 : 0;
   return static_cast<double>(n);
 }
+
+namespace {
 
 void caseDeterminism(Rows& rows) {
   auto run = [](bool record) {

@@ -1,5 +1,5 @@
-// JKR cohesion in the engine (physics.md 2): the force-overlap curve's key points, the pull-off
-// force, the resting overlap under gravity, and V2's touch hysteresis.
+// JKR cohesion in the engine (physics.md 2): the force-overlap curve's key points (V1 and V2),
+// the pull-off force bracketed at +-1 %, and V2's touch hysteresis.
 #include <catch2/catch.hpp>
 
 #include "models/cohesion_jkr.hpp"
@@ -7,37 +7,18 @@
 
 using namespace dem;
 using namespace dem::test;
+using verify::jkrWorld;
 
 namespace {
 
-const Material cSoft = materialE("soft", 1e7, 0.3, 1100);
-constexpr double cGamma = 0.05, cR = 0.005;
+const Material cSoft = verify::jkrMaterial();
+constexpr double cGamma = verify::cJkrGamma, cR = verify::cJkrR;
 
-double eStarWall() { return 1.0 / (2.0 * (1.0 - cSoft.poisson * cSoft.poisson) / cSoft.youngsModulus()); }
-models::JkrParams jkrParams() { return models::JkrParams{cGamma, eStarWall(), cR}; }
+models::JkrParams jkrParams() { return models::JkrParams{cGamma, eStarOf(cSoft, cSoft), cR}; }
 
-/// A sphere above the plane z = 0 with centre at R - delta; returns the world.
-World jkrWorld(double delta, const Vec3& g, JkrVersion version = JkrVersion::V1, double e = 0.3) {
-  WorldSettings s;
-  s.gravity = g;
-  s.timeStep = 2e-6;
-  s.jkrVersion = version;
-  World w(s);
-  const MaterialId id = w.addMaterial(cSoft);
-  InteractionParams ip;
-  ip.restitution = e;
-  ip.staticFriction = 0.5;
-  ip.rollingFriction = 0.0;
-  ip.surfaceEnergy = cGamma;
-  w.setInteraction(id, id, ip);
-  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id));
-  w.addSphere(Vec3(0, 0, cR - delta), cR, id);
-  return w;
-}
-
-/// Force on the sphere (along +z) right at the start.
+/// Force on the sphere (along +z) right at the start (e = 0.3).
 double forceAt(double delta, JkrVersion v = JkrVersion::V1) {
-  World w = jkrWorld(delta, Vec3::Zero(), v);
+  World w = jkrWorld(delta, Vec3::Zero(), 0.3, v);
   REQUIRE(w.step());
   return -w.wallLoad(0).force.z();
 }
@@ -67,15 +48,7 @@ TEST_CASE("JKR in the engine follows the key points of the F(delta) curve", "[en
   CHECK(forceAt(0.5 * models::jkrBreakOverlap(p), JkrVersion::V2) == 0.0);
 }
 
-TEST_CASE("A JKR sphere resting on a plane under gravity sits at the analytic overlap", "[engine]") {
-  const double mg = sphereMass(cSoft.density, cR) * 9.81;
-  const double expect = stableOverlapForForce(mg);
-  World w = jkrWorld(0.0, Vec3(0, 0, -9.81));
-  REQUIRE(w.advance(0.3));
-  const double delta = cR - w.view().bodies.position[0].z();
-  CHECK(delta == Approx(expect).epsilon(0.01));
-  CHECK(std::abs(w.view().bodies.velocity[0].z()) < 1e-6);
-}
+// A JKR sphere resting on a plane under gravity sits at the analytic overlap: covered by verify case jkr_resting.
 
 TEST_CASE("The pull-off force of a sphere pulled from a plane is the curve minimum 3 pi gamma R*", "[engine]") {
   const double m = sphereMass(cSoft.density, cR);

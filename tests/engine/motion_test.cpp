@@ -1,4 +1,4 @@
-// Scenario tests against closed forms: free fall, rolling on an incline with type A resistance.
+// Scenario tests against closed forms: free fall, sliding down an incline.
 #include <catch2/catch.hpp>
 
 #include "test_helpers.hpp"
@@ -26,47 +26,24 @@ TEST_CASE("Free fall matches x0 + v0 t + g t^2 / 2", "[engine]") {
 
 namespace {
 
-/// Sphere rolling on a plane inclined by theta (gravity tilted instead of the plane); returns the
-/// measured downhill acceleration of the centre.
+/// Sphere on a plane inclined by theta (gravity tilted instead of the plane, verify::sphereOnIncline)
+/// with friction mu and rolling resistance muR of `model`; returns the measured downhill
+/// acceleration of the centre between 0.02 s and 0.07 s.
 double inclineAcceleration(double thetaDeg, double muR, RollingModel model, double mu = 0.9) {
-  const double th = thetaDeg * M_PI / 180.0;
-  const double g = 9.81;
-  WorldSettings s;
-  s.gravity = Vec3(g * std::sin(th), 0.0, -g * std::cos(th));
-  s.timeStep = 2e-6;
-  World w(s);
-  const Material m = materialE("seed", 1e8, 0.3, 1100);
-  const MaterialId id = w.addMaterial(m);
-  InteractionParams ip;
-  ip.restitution = 0.3;
-  ip.staticFriction = mu;
-  ip.rollingFriction = muR;
+  InteractionParams ip = interaction(0.3, mu, muR);
   ip.rolling = model;
-  w.setInteraction(id, id, ip);
-  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "incline"));
-  const double R = 0.005;
-  // Start at the static Hertz overlap under the normal load.
-  const double N = sphereMass(m.density, R) * g * std::cos(th);
-  const double eStar = 1.0 / (2.0 * (1.0 - m.poisson * m.poisson) / m.youngsModulus());
-  const double delta = std::pow(3.0 * N / (4.0 * eStar * std::sqrt(R)), 2.0 / 3.0);
-  const BodyIndex b = w.addSphere(Vec3(0, 0, R - delta), R, id);
+  World w = verify::sphereOnIncline(thetaDeg, ip);
   REQUIRE(w.advance(0.02));
-  const double v1 = w.view().bodies.velocity[static_cast<std::size_t>(b)].x(), t1 = w.time();
+  const double v1 = w.view().bodies.velocity[0].x(), t1 = w.time();
   REQUIRE(w.advance(0.05));
-  const double v2 = w.view().bodies.velocity[static_cast<std::size_t>(b)].x(), t2 = w.time();
+  const double v2 = w.view().bodies.velocity[0].x(), t2 = w.time();
   return (v2 - v1) / (t2 - t1);
 }
 
 }  // namespace
 
-TEST_CASE("Sphere on a 45 deg incline with type A rolling accelerates at 5/7 g (sin - mu_r cos)", "[engine]") {
-  const double th = M_PI / 4.0;
-  for (double muR : {0.0, 0.1, 0.3}) {
-    INFO("mu_r = " << muR);
-    const double expect = 5.0 / 7.0 * 9.81 * (std::sin(th) - muR * std::cos(th));
-    CHECK(inclineAcceleration(45.0, muR, RollingModel::ConstantTorque) == Approx(expect).epsilon(0.01));
-  }
-}
+// Sphere on a 45 deg incline with type A rolling accelerates at 5/7 g (sin - mu_r cos), mu_r = 0,
+// 0.1, 0.3: covered by verify case rolling_incline.
 
 TEST_CASE("Sphere slides at g (sin - mu cos) when friction cannot hold rolling", "[engine]") {
   // mu < 2/7 tan(theta): sliding with kinetic friction mu N (Coulomb limit).

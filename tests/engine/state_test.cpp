@@ -1,8 +1,7 @@
-// Determinism, exact checkpoint/restart, failure reporting and VTU output.
+// Determinism, exact checkpoint/restart, failure reporting and VTU output. Beyond verify cases
+// determinism and checkpoint: 2 threads from the start, restart on 2 threads, merged contacts.
 #include <catch2/catch.hpp>
 
-#include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,58 +13,11 @@ using namespace dem::test;
 
 namespace {
 
-/// A small settling bed: 343 spheres and 20 clumps in a closed box, gravity, friction, rolling.
-World makeBed(int threads, bool record = false, MultiContact mode = MultiContact::None) {
-  WorldSettings s;
-  s.multiContact = mode;
-  s.timeStep = 1e-5;
-  s.threads = threads;
-  s.recordContacts = record;
-  World w(s);
-  const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
-  InteractionParams ip;
-  ip.restitution = 0.3;
-  ip.staticFriction = 0.5;
-  ip.rollingFriction = 0.03;
-  w.setInteraction(id, id, ip);
-  const double L = 0.03;
-  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
-  w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
-  w.addWall(planeWall(-Vec3::UnitX(), Vec3(L, 0, 0), id, "x1"));
-  w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
-  w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, L, 0), id, "y1"));
-  std::uint64_t seed = 7;
-  auto rnd = [&] { seed = seed * 6364136223846793005ULL + 1442695040888963407ULL; return static_cast<double>(seed >> 11) * 0x1.0p-53; };
-  for (int i = 0; i < 7; ++i)
-    for (int j = 0; j < 7; ++j)
-      for (int k = 0; k < 7; ++k)
-        w.addSphere(Vec3(0.002 + 0.004 * i + 0.0003 * rnd(), 0.002 + 0.004 * j + 0.0003 * rnd(), 0.002 + 0.0036 * k), 0.0014 + 0.0003 * rnd(), id);
-  ClumpTemplate t;
-  t.name = "pair";
-  t.centres = {Vec3(-0.0008, 0, 0), Vec3(0.0008, 0, 0)};
-  t.radii = {0.0012, 0.0010};
-  for (int c = 0; c < 20; ++c)
-    w.addClump(t, id, Pose(Eigen::Translation3d(0.003 + 0.0012 * c, 0.015, 0.03 + 0.003 * (c % 3))) , Vec3::Zero(), Vec3(rnd(), rnd(), rnd()));
-  return w;
-}
+using verify::makeBed;
+using verify::stateWords;
 
-std::vector<double> stateBits(const World& w) {
-  const WorldView v = w.view();
-  std::vector<double> out;
-  for (std::size_t k = 0; k < v.bodies.size(); ++k) {
-    for (int d = 0; d < 3; ++d) {
-      out.push_back(v.bodies.position[k][d]);
-      out.push_back(v.bodies.velocity[k][d]);
-      out.push_back(v.bodies.angularVelocity[k][d]);
-    }
-    out.push_back(v.bodies.orientation[k].w());
-  }
-  return out;
-}
-
-bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
+/// Whether two state vectors (stateWords: position, velocity, spin, orientation) are bit-identical.
+bool sameBits(const std::vector<double>& a, const std::vector<double>& b) { return verify::differingWords(a, b) == 0.0; }
 
 std::string tempPath(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / "seedlab_engine_tests";
@@ -82,7 +34,7 @@ TEST_CASE("Two identical runs give identical bits, for 1 and 2 threads alike", "
     REQUIRE(w.advance(0.03));
     REQUIRE(w.phaseTimes().rebuilds > 1);  // neighbour rebuilds happened
     REQUIRE(w.activeContactCount() > 100);
-    const auto bits = stateBits(w);
+    const auto bits = stateWords(w);
     if (ref.empty()) ref = bits;
     INFO("threads = " << threads);
     CHECK(sameBits(bits, ref));
@@ -90,7 +42,7 @@ TEST_CASE("Two identical runs give identical bits, for 1 and 2 threads alike", "
   // Recording contact events does not change the trajectory.
   World w = makeBed(1, true);
   REQUIRE(w.advance(0.03));
-  CHECK(sameBits(stateBits(w), ref));
+  CHECK(sameBits(stateWords(w), ref));
   CHECK(w.contacts().size() == w.activeContactCount());
 }
 
@@ -99,7 +51,7 @@ TEST_CASE("Merged multi-contacts are deterministic across thread counts and rest
   for (int threads : {2, 1}) {
     World w = makeBed(threads, false, MultiContact::Merge);
     REQUIRE(w.advance(0.03));
-    const auto bits = stateBits(w);
+    const auto bits = stateWords(w);
     if (ref.empty()) ref = bits;
     INFO("threads = " << threads);
     CHECK(sameBits(bits, ref));
@@ -112,7 +64,7 @@ TEST_CASE("Merged multi-contacts are deterministic across thread counts and rest
   World b = makeBed(2, false, MultiContact::Merge);
   REQUIRE(b.loadCheckpoint(path));
   REQUIRE(b.advance(0.01));
-  CHECK(sameBits(stateBits(a), stateBits(b)));
+  CHECK(sameBits(stateWords(a), stateWords(b)));
 }
 
 TEST_CASE("A checkpoint-restart run gives the same bits as an uninterrupted one", "[engine]") {
@@ -125,7 +77,7 @@ TEST_CASE("A checkpoint-restart run gives the same bits as an uninterrupted one"
   REQUIRE(b.loadCheckpoint(path));
   REQUIRE(b.advance(0.01));
   CHECK(b.stepCount() == a.stepCount());
-  CHECK(sameBits(stateBits(a), stateBits(b)));
+  CHECK(sameBits(stateWords(a), stateWords(b)));
   // A mismatching world is refused with a message.
   World c;
   auto bad = c.loadCheckpoint(path);

@@ -1,5 +1,11 @@
 // Walls from Bullet shapes: meshes give one contact per flat patch, containers, moving walls.
+#include <btBulletCollisionCommon.h>
+
 #include <catch2/catch.hpp>
+
+#include <memory>
+#include <string>
+#include <utility>
 
 #include "test_helpers.hpp"
 
@@ -23,6 +29,16 @@ StlMesh flatMesh(int n, double L) {
   return makeTriangleMesh(v, t);
 }
 
+/// A wall of `shape` (material m); `inside` confines the particles inside a box or cylinder.
+WallDef shapeWall(std::shared_ptr<btCollisionShape> shape, MaterialId m, const std::string& name, bool inside = false) {
+  WallDef d;
+  d.shape = std::move(shape);
+  d.inside = inside;
+  d.material = m;
+  d.name = name;
+  return d;
+}
+
 }  // namespace
 
 TEST_CASE("A sphere sliding across a fine flat mesh feels one contact with the weight", "[engine]") {
@@ -30,23 +46,14 @@ TEST_CASE("A sphere sliding across a fine flat mesh feels one contact with the w
   s.timeStep = 2e-6;
   s.recordContacts = true;
   World w(s);
-  const Material m = materialE("seed", 1e8, 0.3, 1100);
+  const Material m = seedMaterial();
   const MaterialId id = w.addMaterial(m);
-  InteractionParams ip;
-  ip.restitution = 0.2;
-  ip.staticFriction = 0.0;
-  ip.rollingFriction = 0.0;
-  w.setInteraction(id, id, ip);
+  w.setInteraction(id, id, interaction(0.2, 0.0));
   StlMesh mesh = flatMesh(40, 0.1);  // 2.5 mm cells, 3200 triangles, sphere of 5 mm radius covers many
-  WallDef d;
-  d.shape = mesh.shape;
-  d.material = id;
-  d.name = "mesh";
-  w.addWall(d);
+  w.addWall(shapeWall(mesh.shape, id, "mesh"));
   const double R = 0.005;
   const double mg = sphereMass(m.density, R) * 9.81;
-  const double eStar = 1.0 / (2.0 * (1.0 - m.poisson * m.poisson) / m.youngsModulus());
-  const double delta = std::pow(3.0 * mg / (4.0 * eStar * std::sqrt(R)), 2.0 / 3.0);
+  const double delta = hertzOverlap(mg, eStarOf(m, m), R);
   // Start on a vertex of the mesh, sliding diagonally over faces, edges and vertices.
   w.addSphere(Vec3(0.0, 0.0, R - delta), R, id, Vec3(0.3, 0.17, 0.0));
   REQUIRE(w.advance(0.01));  // let the small initial bounce decay
@@ -68,14 +75,9 @@ TEST_CASE("A sphere in the corner of an inside box touches three faces, and the 
   s.recordContacts = true;
   s.gravity = Vec3(-3.0, -3.0, -9.0);
   World w(s);
-  const Material m = materialE("seed", 1e8, 0.3, 1100);
+  const Material m = seedMaterial();
   const MaterialId id = w.addMaterial(m);
-  WallDef d;
-  d.shape = std::make_shared<btBoxShape>(btVector3(0.05, 0.05, 0.05));
-  d.inside = true;
-  d.material = id;
-  d.name = "box";
-  w.addWall(d);
+  w.addWall(shapeWall(std::make_shared<btBoxShape>(btVector3(0.05, 0.05, 0.05)), id, "box", true));
   const double R = 0.004;
   const double mass = sphereMass(m.density, R);
   w.addSphere(Vec3(-0.05 + R, -0.05 + R, -0.05 + R), R, id);
@@ -93,17 +95,8 @@ TEST_CASE("A sphere bounces off the inside of a cylinder with the set restitutio
   const Material m = materialE("Al oxide", 3.8e11, 0.23, 4000);
   const MaterialId id = w.addMaterial(m);
   const MaterialId rigid = w.addMaterial(rigidMaterial());
-  InteractionParams ip;
-  ip.restitution = 0.6;
-  ip.staticFriction = 0.0;
-  ip.rollingFriction = 0.0;
-  w.setInteraction(id, rigid, ip);
-  WallDef d;
-  d.shape = std::make_shared<btCylinderShapeZ>(btVector3(0.02, 0.02, 0.05));
-  d.inside = true;
-  d.material = rigid;
-  d.name = "drum";
-  w.addWall(d);
+  w.setInteraction(id, rigid, interaction(0.6, 0.0));
+  w.addWall(shapeWall(std::make_shared<btCylinderShapeZ>(btVector3(0.02, 0.02, 0.05)), rigid, "drum", true));
   const Vec3 dir = Vec3(1.0, 1.0, 0.0).normalized();
   const BodyIndex b = w.addSphere(dir * 0.0175, 2.5e-3, id, 3.9 * dir);
   REQUIRE(w.advance(2e-4));
@@ -116,47 +109,19 @@ TEST_CASE("A sphere rests on top of a solid box at the Hertz overlap", "[engine]
   WorldSettings s;
   s.timeStep = 2e-6;
   World w(s);
-  const Material m = materialE("seed", 1e8, 0.3, 1100);
+  const Material m = seedMaterial();
   const MaterialId id = w.addMaterial(m);
   const MaterialId rigid = w.addMaterial(rigidMaterial());
-  WallDef d;
-  d.shape = std::make_shared<btBoxShape>(btVector3(0.02, 0.02, 0.01));
+  WallDef d = shapeWall(std::make_shared<btBoxShape>(btVector3(0.02, 0.02, 0.01)), rigid, "block");
   d.pose = Pose(Eigen::Translation3d(0.0, 0.0, -0.01));
-  d.material = rigid;
-  d.name = "block";
   w.addWall(d);
   const double R = 0.005;
   const BodyIndex b = w.addSphere(Vec3(0.003, 0.0, R), R, id);
   REQUIRE(w.advance(0.05));
   const double mg = sphereMass(m.density, R) * 9.81;
-  const double eStar = m.youngsModulus() / (1.0 - m.poisson * m.poisson);
-  const double delta = std::pow(3.0 * mg / (4.0 * eStar * std::sqrt(R)), 2.0 / 3.0);
+  const double delta = hertzOverlap(mg, eStarOf(m, rigidMaterial()), R);
   CHECK(R - w.view().bodies.position[static_cast<std::size_t>(b)].z() == Approx(delta).epsilon(0.01));
   CHECK(w.wallLoad(0).force.z() == Approx(-mg).epsilon(1e-3));
 }
 
-TEST_CASE("A moving floor carries a resting sphere at its speed", "[engine]") {
-  WorldSettings s;
-  s.timeStep = 2e-6;
-  World w(s);
-  const Material m = materialE("seed", 1e8, 0.3, 1100);
-  const MaterialId id = w.addMaterial(m);
-  InteractionParams ip;
-  ip.staticFriction = 0.5;
-  ip.rollingFriction = 0.05;
-  w.setInteraction(id, id, ip);
-  WallDef d = planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "belt");
-  const double vb = 0.05;
-  d.motion = [vb](double t) {
-    WallState st;
-    st.pose = Pose(Eigen::Translation3d(vb * t, 0.0, 0.0));
-    st.velocity = Vec3(vb, 0.0, 0.0);
-    return st;
-  };
-  w.addWall(d);
-  const double R = 0.004;
-  const BodyIndex b = w.addSphere(Vec3(0, 0, R), R, id);
-  REQUIRE(w.advance(0.2));
-  // A rolling sphere on a belt accelerating from rest ends up moving with the belt.
-  CHECK(w.view().bodies.velocity[static_cast<std::size_t>(b)].x() == Approx(vb).epsilon(0.01));
-}
+// A moving floor carries a resting sphere at its speed: covered by verify case wall_moving.
