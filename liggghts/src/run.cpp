@@ -202,6 +202,7 @@ std::expected<std::vector<DumpSnapshot>, std::string> readDump(const fs::path& p
       for (std::string c; hs >> c;) col[c] = k++;
       for (const char* c : {"id", "type", "x", "y", "z", "vx", "vy", "vz", "radius"})
         if (!col.contains(c)) return bad(fmt::format("dump has no column '{}'", c));
+      const bool hasOmega = col.contains("omegax") && col.contains("omegay") && col.contains("omegaz");
       DumpSnapshot snap;
       snap.step = step;
       std::vector<double> v(static_cast<std::size_t>(k));
@@ -218,6 +219,7 @@ std::expected<std::vector<DumpSnapshot>, std::string> readDump(const fs::path& p
         a.x = Vec3(at("x"), at("y"), at("z"));
         a.v = Vec3(at("vx"), at("vy"), at("vz"));
         a.radius = at("radius");
+        if (hasOmega) a.omega = Vec3(at("omegax"), at("omegay"), at("omegaz"));
         snap.atoms.push_back(a);
       }
       std::sort(snap.atoms.begin(), snap.atoms.end(), [](const DumpAtom& a, const DumpAtom& b) { return a.id < b.id; });

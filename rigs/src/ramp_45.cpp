@@ -9,7 +9,9 @@
 // Instrument: RestDetector (speed of the centroid below ramp.rest_speed_m_s for ramp.rest_hold_s)
 // + Ruler (ramp.ruler_resolution_m) reading the horizontal distance from the foot (x = 0) to the
 // centroid, or to the seed's nearest edge (ramp.reference = nearest_edge). Truth: the exact
-// value of the same distance at that moment.
+// value of the same distance at that moment. The release pose, the tracker (path, fits, rest
+// detector), the ruler and the result entries are in rigs/ramp_instrument.hpp (defined at the
+// end of this file), shared with the LIGGGHTS backend (liggghts/src/ramp_45.cpp).
 // Kinematics truth (extra): the acceleration along the slope fitted (least squares, speed vs
 // time) while the seed touches only the incline, and the deceleration fitted on the floor while
 // it touches only the floor and rolls without slip (sphere: |v_x - w_y R| < 1 % of |v|; other
@@ -32,6 +34,7 @@
 #include "dem/world.hpp"
 #include "rig_film.hpp"
 #include "rigs/instruments.hpp"
+#include "rigs/ramp_instrument.hpp"
 #include "rigs/rig_common.hpp"
 
 namespace dem::rigs {
@@ -77,20 +80,6 @@ Quat seedOrientation(const ClumpTemplate& t, bool acrossSlope, bool randomSpin, 
   return (Eigen::AngleAxisd(spin, Vec3::UnitY()) * align).normalized();
 }
 
-struct PathSample {
-  double t, x, z, vx, vz, speed, omegaY;
-  bool incline, floor;
-};
-
-struct RampReplicate {
-  double sInstrument = std::nan(""), sTruth = std::nan("");
-  double restTime = std::nan("");
-  std::optional<double> inclineAccel, floorDecel;
-  int inclinePoints = 0, floorPoints = 0;
-  double footSpeed = std::nan("");  // speed when the seed first touches the floor (m/s)
-  std::vector<PathSample> path;
-};
-
 }  // namespace
 
 ParamSchema Ramp45::schema() const {
@@ -124,15 +113,13 @@ std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {
     return std::unexpected(
         "ramp_45: run.bed = live is not supported (a live soil bed under a rolling seed needs a settled, bonded "
         "layer on a 45 degree slope, which the rig does not build); use plane or frozen");
-  const double angle = p.real("ramp.angle_deg") * std::numbers::pi / 180.0;
-  const double length = p.real("ramp.length_m");
-  const double floorLength = p.real("ramp.floor_length_m") > 0 ? p.real("ramp.floor_length_m") : (paper ? 0.3 : 0.12);
-  const double bedWidth = p.real("ramp.bed_width_m") > 0 ? p.real("ramp.bed_width_m") : (paper ? 0.08 : 0.03);
-  const double tMax = p.real("ramp.max_time_s") > 0 ? p.real("ramp.max_time_s") : (paper ? 30.0 : 10.0);
-  const bool edge = p.text("ramp.reference") == "nearest_edge";
-  const bool across = p.text("ramp.long_axis") == "across";
-  const bool randomSpin = p.text("seed.orientation") == "random";
-  const double sampleDt = p.real("ramp.path_sample_s");
+  const RampSettings rs = rampSettings(p);
+  const double angle = rs.angle;
+  const double length = rs.length;
+  const double floorLength = rs.floorLength;
+  const double bedWidth = rs.bedWidth;
+  const double tMax = rs.maxTime;
+  const bool edge = rs.nearestEdge;
   const int reps = static_cast<int>(p.integer("run.reps"));
   const auto baseSeed = static_cast<std::uint64_t>(p.integer("run.random_seed"));
 
@@ -168,24 +155,18 @@ std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {
                                    "({} steps each at most); expect about a minute per replicate",
                                    reps, tMax, *dt, static_cast<long long>(tMax / *dt)));
 
-  const Vec3 n(std::sin(angle), 0.0, std::cos(angle));      // incline normal (up)
-  const Vec3 down(std::cos(angle), 0.0, -std::sin(angle));  // down the slope
-  // Closed forms for the check sphere (type-A rolling, no slip).
-  const double muR = seedSoil.rollingFriction;
-  const double aIncline = 5.0 / 7.0 * cGravity * (std::sin(angle) - muR * std::cos(angle));
-  const double aFloor = 5.0 / 7.0 * cGravity * muR;
+  const Vec3 n = rs.normal();  // incline normal (up)
+  const Vec3 down = rs.down();  // down the slope
 
   RigResult result;
   result.quantity = edge ? "rolling_distance_nearest_edge" : "rolling_distance";
   result.unit = "mm";
   result.preset = preset;
   RigFilm film(ctx, "ramp_45");
-  Ruler ruler{p.real("ramp.ruler_resolution_m")};
   nlohmann::json repsJson = nlohmann::json::array();
-  std::vector<PathSample> firstPath;
+  std::vector<RampPathSample> firstPath;
 
   for (int rep = 0; rep < reps; ++rep) {
-    std::mt19937_64 rng(baseSeed + static_cast<std::uint64_t>(rep));
     World world(ws);
     if (auto ok = world.setTimeStep(*dt); !ok) return std::unexpected("engine.time_step_s: " + ok.error());
     auto ids = registerMaterials(world, *db, {seed->material, "soil"});
@@ -220,25 +201,15 @@ std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {
       world.addWall(std::move(floorSlab));
     }
 
-    std::uniform_int_distribution<std::size_t> pick(0, seed->variants.size() - 1);
-    const ClumpTemplate& tpl = seed->variants[seed->variants.size() == 1 ? 0 : pick(rng)];
-    const Quat q = seedOrientation(tpl, across, randomSpin, rng);
-    // Lowest point along n touches the incline at the release point P (a 1 um gap).
-    const Vec3 release = Vec3(0, 0, h) - length * down;
-    double lift = 0.0;
-    for (std::size_t i = 0; i < tpl.size(); ++i) lift = std::max(lift, tpl.radii[i] - n.dot(q * tpl.centres[i]));
-    Pose pose = Pose::Identity();
-    pose.linear() = q.toRotationMatrix();
-    pose.translation() = release + (lift + 1e-6) * n;
+    const RampSeedPose sp = rampSeedPose(p, *seed, rs, rep, h);
+    const ClumpTemplate& tpl = *sp.tpl;
+    const Pose& pose = sp.pose;
     const BodyIndex body = isSphere ? world.addSphere(pose.translation(), tpl.radii[0], seedId)
                                     : world.addClump(tpl, seedId, pose);
     const auto bi = static_cast<std::size_t>(body);
     const double radius = tpl.radii[0];
 
-    RestDetector rest(p.real("ramp.rest_speed_m_s"), p.real("ramp.rest_hold_s"));
-    RampReplicate r;
-    double nextSample = 0.0, lastIncline = 0.0;
-    bool touchedFloor = false;
+    RampTracker tracker(p, rs, isSphere, radius);
     if (rep == 0) {
       const double x0 = -length * std::cos(angle) - 0.02, x1 = std::max(0.1, 0.5 * length);
       const double viewH = (x1 - x0) * static_cast<double>(p.integer("video.height")) /
@@ -246,7 +217,6 @@ std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {
       film.begin(world.view(), Vec3(0.5 * (x0 + x1), 0.0, h + 0.45 * viewH), viewH);
     }
     ctx.progress->start(fmt::format("ramp_45 rep {}/{}", rep + 1, reps), tMax);
-    std::vector<double> ti, si, tf, sf;
     while (world.time() < tMax) {
       if (ctx.stopRequested()) throw Interrupted{};
       if (auto ok = world.step(); !ok) return std::unexpected("engine: " + ok.error().message);
@@ -255,66 +225,29 @@ std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {
       const Vec3 fIncline = -world.wallLoad(inclineWall).force;  // force of the incline on the seed
       const bool onIncline = fIncline.norm() > 0.0;
       const bool onFloor = (world.bodyForce(body) - fIncline).norm() > 1e-12 * v.bodies.mass[bi];
-      if (onIncline) lastIncline = world.time();
-      if (onFloor && !touchedFloor) {
-        touchedFloor = true;
-        r.footSpeed = vel.norm();
-      }
-      const double speed = vel.norm();
-      if (world.time() >= nextSample) {
-        nextSample += sampleDt;
-        r.path.push_back({world.time(), x.x(), x.z(), vel.x(), vel.z(), speed, w.y(), onIncline, onFloor});
-        // Incline phase: only the incline touches, after the first 10 ms of release.
-        if (onIncline && !onFloor && !touchedFloor && world.time() > 0.01) {
-          ti.push_back(world.time());
-          si.push_back(vel.dot(down));
-        }
-        // Floor phase: only the floor touches, rolling without slip (sphere) / 20 ms after the foot.
-        bool steady = isSphere ? std::abs(vel.x() - w.y() * radius) < 0.01 * speed && std::abs(vel.z()) < 0.01 * speed
-                               : world.time() - lastIncline > 0.02;
-        if (onFloor && !onIncline && touchedFloor && steady && speed > 20.0 * p.real("ramp.rest_speed_m_s")) {
-          tf.push_back(world.time());
-          sf.push_back(vel.x());
-        }
-      }
+      const bool atRest = tracker.update(world.time(), x, vel, w, onIncline, onFloor);
       if (rep == 0) film.frame(v, fmt::format("t = {:.3f} s", world.time()));
       ctx.progress->update(world.time(), world.stepCount());
-      if (rest.update(world.time(), speed)) break;
+      if (atRest) break;
     }
     ctx.progress->finish();
-    if (!rest.atRest())
+    if (!tracker.atRest())
       return std::unexpected(fmt::format(
           "ramp_45 replicate {}: the seed did not come to rest within {} s (speed limit {} m/s held {} s); raise "
           "ramp.max_time_s",
           rep + 1, tMax, p.real("ramp.rest_speed_m_s"), p.real("ramp.rest_hold_s")));
     auto v = world.view();
-    double value = v.bodies.position[bi].x();
-    if (edge) {
-      value = 1e300;
-      for (std::size_t s = 0; s < v.spheres.size(); ++s)
-        if (v.spheres.body[s] == body) value = std::min(value, v.spheres.position[s].x() - v.spheres.radius[s]);
-    }
-    r.sTruth = value;
-    r.sInstrument = ruler.read(value);
-    r.restTime = rest.restTime();
-    r.inclineAccel = fitSlope(ti, si);
-    auto sl = fitSlope(tf, sf);
-    if (sl) r.floorDecel = -*sl;
-    r.inclinePoints = static_cast<int>(ti.size());
-    r.floorPoints = static_cast<int>(tf.size());
+    std::vector<Vec3> centres;
+    std::vector<double> radii;
+    for (std::size_t s = 0; s < v.spheres.size(); ++s)
+      if (v.spheres.body[s] == body) {
+        centres.push_back(v.spheres.position[s]);
+        radii.push_back(v.spheres.radius[s]);
+      }
+    const RampReplicate r = tracker.finish(rampTrueDistance(v.bodies.position[bi], centres, radii, edge));
     result.instrument.values.push_back(r.sInstrument * 1e3);
     result.truth.values.push_back(r.sTruth * 1e3);
-    nlohmann::json j = {{"replicate", rep + 1},
-                        {"random_seed", baseSeed + static_cast<std::uint64_t>(rep)},
-                        {"S_instrument_mm", r.sInstrument * 1e3},
-                        {"S_truth_mm", r.sTruth * 1e3},
-                        {"rest_time_s", r.restTime},
-                        {"speed_at_foot_m_s", r.footSpeed},
-                        {"incline_fit_points", r.inclinePoints},
-                        {"floor_fit_points", r.floorPoints}};
-    j["incline_acceleration_m_s2"] = r.inclineAccel ? nlohmann::json(*r.inclineAccel) : nlohmann::json(nullptr);
-    j["floor_deceleration_m_s2"] = r.floorDecel ? nlohmann::json(*r.floorDecel) : nlohmann::json(nullptr);
-    repsJson.push_back(j);
+    repsJson.push_back(rampReplicateJson(r, rep, baseSeed + static_cast<std::uint64_t>(rep)));
     if (rep == 0) {
       firstPath = r.path;
       // Frame the final photograph from the top of the incline to the rest position.
@@ -329,37 +262,157 @@ std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {
     }
   }
 
-  std::ofstream csv(ctx.outDir / "ramp_path.csv");
-  csv << "t_s,x_m,z_m,vx_m_s,vz_m_s,speed_m_s,omega_y_rad_s,on_incline,on_floor\n";
-  for (const auto& s : firstPath)
-    csv << fmt::format("{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{}\n", s.t, s.x, s.z, s.vx, s.vz, s.speed,
-                       s.omegaY, s.incline ? 1 : 0, s.floor ? 1 : 0);
+  if (auto ok = writeRampPath(ctx.outDir / "ramp_path.csv", firstPath); !ok) return std::unexpected(ok.error());
   result.files.push_back("ramp_path.csv");
 
   result.extra["replicates"] = repsJson;
-  result.extra["time_step_s"] = *dt;
-  result.extra["seed_kind"] = seed->kind;
-  result.extra["foot_x_m"] = 0.0;
-  result.extra["floor_height_m"] = h;
-  result.extra["materials"] = {
-      {seed->material, {{"density_kg_m3", seedMat.density}, {"shear_modulus_Pa", seedMat.shearModulus}, {"poisson", seedMat.poisson}}},
-      {"soil", {{"density_kg_m3", soilMat.density}, {"shear_modulus_Pa", soilMat.shearModulus}, {"poisson", soilMat.poisson}}}};
-  auto interJson = [](const InteractionParams& ip) {
-    return nlohmann::json{{"restitution", ip.restitution}, {"static_friction", ip.staticFriction},
-                          {"rolling_friction", ip.rollingFriction}, {"jkr_surface_energy_J_m2", ip.surfaceEnergy}};
-  };
-  result.extra["interactions"] = {{seed->material + "-soil", interJson(seedSoil)}, {"soil-soil", interJson(soilSoil)}};
-  result.extra["rolling_model"] = p.text("engine.rolling_model");
-  if (isSphere) {
-    result.extra["closed_form"] = {{"incline_acceleration_m_s2", aIncline}, {"floor_deceleration_m_s2", aFloor},
-                                   {"note", "sphere, type-A rolling torque mu_r F_n R, rolling without slip"}};
-  }
-  result.extra["preset_values"] = {{"ramp.floor_length_m", floorLength}, {"ramp.bed_width_m", bedWidth},
-                                   {"ramp.max_time_s", tMax}};
+  addRampRunExtra(result.extra, p, rs, RampRunInfo{*dt, h, &*seed, seedMat, soilMat, seedSoil, soilSoil});
   if (bed) result.extra["frozen_bed"] = {{"particles", bed->bodies}, {"spheres", bed->radii.size()},
                                          {"surface_z_m", bed->surfaceZ}, {"settle_time_s", bed->settleTime}};
   result.extra["video_frames"] = film.framesWritten();
   return result;
+}
+
+// ------------------------------------------------------------------------------ the instrument
+
+RampSettings rampSettings(const ParamSet& p) {
+  const bool paper = p.text("run.preset") == "paper";
+  RampSettings s;
+  s.angle = p.real("ramp.angle_deg") * std::numbers::pi / 180.0;
+  s.length = p.real("ramp.length_m");
+  s.floorLength = p.real("ramp.floor_length_m") > 0 ? p.real("ramp.floor_length_m") : (paper ? 0.3 : 0.12);
+  s.bedWidth = p.real("ramp.bed_width_m") > 0 ? p.real("ramp.bed_width_m") : (paper ? 0.08 : 0.03);
+  s.maxTime = p.real("ramp.max_time_s") > 0 ? p.real("ramp.max_time_s") : (paper ? 30.0 : 10.0);
+  s.sampleInterval = p.real("ramp.path_sample_s");
+  s.nearestEdge = p.text("ramp.reference") == "nearest_edge";
+  s.acrossSlope = p.text("ramp.long_axis") == "across";
+  s.randomSpin = p.text("seed.orientation") == "random";
+  return s;
+}
+
+RampSeedPose rampSeedPose(const ParamSet& p, const SeedModel& seed, const RampSettings& s, int rep, double floorHeight) {
+  std::mt19937_64 rng(static_cast<std::uint64_t>(p.integer("run.random_seed")) + static_cast<std::uint64_t>(rep));
+  std::uniform_int_distribution<std::size_t> pick(0, seed.variants.size() - 1);
+  RampSeedPose out;
+  out.tpl = &seed.variants[seed.variants.size() == 1 ? 0 : pick(rng)];
+  const ClumpTemplate& tpl = *out.tpl;
+  const Quat q = seedOrientation(tpl, s.acrossSlope, s.randomSpin, rng);
+  // Lowest point along n touches the incline at the release point P (a 1 um gap).
+  const Vec3 n = s.normal();
+  const Vec3 release = Vec3(0, 0, floorHeight) - s.length * s.down();
+  double lift = 0.0;
+  for (std::size_t i = 0; i < tpl.size(); ++i) lift = std::max(lift, tpl.radii[i] - n.dot(q * tpl.centres[i]));
+  out.pose = Pose::Identity();
+  out.pose.linear() = q.toRotationMatrix();
+  out.pose.translation() = release + (lift + 1e-6) * n;
+  return out;
+}
+
+RampTracker::RampTracker(const ParamSet& p, const RampSettings& s, bool isSphere, double sphereRadius)
+    : mS(s),
+      mSphere(isSphere),
+      mRadius(sphereRadius),
+      mRestSpeed(p.real("ramp.rest_speed_m_s")),
+      mRest(p.real("ramp.rest_speed_m_s"), p.real("ramp.rest_hold_s")),
+      mRuler{p.real("ramp.ruler_resolution_m")} {}
+
+bool RampTracker::update(double t, const Vec3& x, const Vec3& vel, const Vec3& w, bool onIncline, bool onFloor) {
+  if (onIncline) mLastIncline = t;
+  if (onFloor && !mTouchedFloor) {
+    mTouchedFloor = true;
+    mR.footSpeed = vel.norm();
+  }
+  const double speed = vel.norm();
+  if (t >= mNextSample) {
+    mNextSample += mS.sampleInterval;
+    mR.path.push_back({t, x.x(), x.z(), vel.x(), vel.z(), speed, w.y(), onIncline, onFloor});
+    // Incline phase: only the incline touches, after the first 10 ms of release.
+    if (onIncline && !onFloor && !mTouchedFloor && t > 0.01) {
+      mTi.push_back(t);
+      mSi.push_back(vel.dot(mS.down()));
+    }
+    // Floor phase: only the floor touches, rolling without slip (sphere) / 20 ms after the foot.
+    const bool steady = mSphere ? std::abs(vel.x() - w.y() * mRadius) < 0.01 * speed && std::abs(vel.z()) < 0.01 * speed
+                                : t - mLastIncline > 0.02;
+    if (onFloor && !onIncline && mTouchedFloor && steady && speed > 20.0 * mRestSpeed) {
+      mTf.push_back(t);
+      mSf.push_back(vel.x());
+    }
+  }
+  return mRest.update(t, speed);
+}
+
+RampReplicate RampTracker::finish(double trueDistance) {
+  RampReplicate r = mR;
+  r.sTruth = trueDistance;
+  r.sInstrument = mRuler.read(trueDistance);
+  r.restTime = mRest.restTime();
+  r.inclineAccel = fitSlope(mTi, mSi);
+  if (auto sl = fitSlope(mTf, mSf)) r.floorDecel = -*sl;
+  r.inclinePoints = static_cast<int>(mTi.size());
+  r.floorPoints = static_cast<int>(mTf.size());
+  return r;
+}
+
+double rampTrueDistance(const Vec3& com, const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                        bool nearestEdge) {
+  if (!nearestEdge) return com.x();
+  double value = 1e300;
+  for (std::size_t s = 0; s < centres.size(); ++s) value = std::min(value, centres[s].x() - radii[s]);
+  return value;
+}
+
+nlohmann::json rampReplicateJson(const RampReplicate& r, int rep, std::uint64_t randomSeed) {
+  nlohmann::json j = {{"replicate", rep + 1},
+                      {"random_seed", randomSeed},
+                      {"S_instrument_mm", r.sInstrument * 1e3},
+                      {"S_truth_mm", r.sTruth * 1e3},
+                      {"rest_time_s", r.restTime},
+                      {"speed_at_foot_m_s", r.footSpeed},
+                      {"incline_fit_points", r.inclinePoints},
+                      {"floor_fit_points", r.floorPoints}};
+  j["incline_acceleration_m_s2"] = r.inclineAccel ? nlohmann::json(*r.inclineAccel) : nlohmann::json(nullptr);
+  j["floor_deceleration_m_s2"] = r.floorDecel ? nlohmann::json(*r.floorDecel) : nlohmann::json(nullptr);
+  return j;
+}
+
+std::expected<void, std::string> writeRampPath(const std::filesystem::path& path, const std::vector<RampPathSample>& s) {
+  std::ofstream csv(path);
+  csv << "t_s,x_m,z_m,vx_m_s,vz_m_s,speed_m_s,omega_y_rad_s,on_incline,on_floor\n";
+  for (const auto& e : s)
+    csv << fmt::format("{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{}\n", e.t, e.x, e.z, e.vx, e.vz, e.speed,
+                       e.omegaY, e.incline ? 1 : 0, e.floor ? 1 : 0);
+  if (!csv) return std::unexpected(fmt::format("cannot write '{}'", path.string()));
+  return {};
+}
+
+void addRampRunExtra(nlohmann::json& x, const ParamSet& p, const RampSettings& s, const RampRunInfo& info) {
+  const SeedModel& seed = *info.seed;
+  const Material& sm = info.seedMaterial;
+  const Material& so = info.soilMaterial;
+  x["time_step_s"] = info.timeStep;
+  x["seed_kind"] = seed.kind;
+  x["foot_x_m"] = 0.0;
+  x["floor_height_m"] = info.floorHeight;
+  x["materials"] = {
+      {seed.material, {{"density_kg_m3", sm.density}, {"shear_modulus_Pa", sm.shearModulus}, {"poisson", sm.poisson}}},
+      {"soil", {{"density_kg_m3", so.density}, {"shear_modulus_Pa", so.shearModulus}, {"poisson", so.poisson}}}};
+  auto interJson = [](const InteractionParams& ip) {
+    return nlohmann::json{{"restitution", ip.restitution}, {"static_friction", ip.staticFriction},
+                          {"rolling_friction", ip.rollingFriction}, {"jkr_surface_energy_J_m2", ip.surfaceEnergy}};
+  };
+  x["interactions"] = {{seed.material + "-soil", interJson(info.seedSoil)}, {"soil-soil", interJson(info.soilSoil)}};
+  x["rolling_model"] = p.text("engine.rolling_model");
+  if (seed.kind == "sphere") {
+    // Closed forms for the check sphere (type-A rolling, no slip).
+    const double muR = info.seedSoil.rollingFriction;
+    const double aIncline = 5.0 / 7.0 * cGravity * (std::sin(s.angle) - muR * std::cos(s.angle));
+    const double aFloor = 5.0 / 7.0 * cGravity * muR;
+    x["closed_form"] = {{"incline_acceleration_m_s2", aIncline}, {"floor_deceleration_m_s2", aFloor},
+                        {"note", "sphere, type-A rolling torque mu_r F_n R, rolling without slip"}};
+  }
+  x["preset_values"] = {{"ramp.floor_length_m", s.floorLength}, {"ramp.bed_width_m", s.bedWidth},
+                        {"ramp.max_time_s", s.maxTime}};
 }
 
 }  // namespace dem::rigs

@@ -1,7 +1,9 @@
 // The LIGGGHTS backend: case pieces (STL, model mapping and its refusals), the dump reader and
 // the rigid fit on synthetic data, and the drop tower end to end through LIGGGHTS against the
 // closed form (a sphere of restitution e rebounds to e^2 H1; Hertz with EDEM damping gives back
-// the input e, physics.md 1.2) and against our engine's run with the same inputs.
+// the input e, physics.md 1.2) and against our engine's run with the same inputs; the 45 degree
+// ramp end to end against the closed forms of a sphere rolling without slip under a type-A
+// rolling torque and against our engine's run.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -15,6 +17,7 @@
 #include "liggghts/run.hpp"
 #include "rigs/drop_tower.hpp"
 #include "rigs/params.hpp"
+#include "rigs/ramp_45.hpp"
 #include "rigs/progress.hpp"
 
 using namespace dem;
@@ -35,6 +38,15 @@ rigs::ParamSet dropParams(nlohmann::json overrides) {
   overrides["video.enabled"] = false;
   overrides["run.threads"] = 1;
   auto p = rigs::resolveParams(rigs::DropTower().schema(), overrides, "test");
+  REQUIRE(p);
+  return *p;
+}
+
+rigs::ParamSet rampParams(nlohmann::json overrides) {
+  overrides["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
+  overrides["video.enabled"] = false;
+  overrides["run.threads"] = 1;
+  auto p = rigs::resolveParams(rigs::Ramp45().schema(), overrides, "test");
   REQUIRE(p);
   return *p;
 }
@@ -214,4 +226,73 @@ TEST_CASE("liggghts: each seed clump dropped in its template orientation rebound
               << ro->extra["replicates"][0]["e_truth_velocity_ratio"]);
     CHECK(std::abs(rl->instrument.mean() - ro->instrument.mean()) <= 0.03 * ro->instrument.mean());
   }
+}
+
+TEST_CASE("liggghts: the ramp backend is registered and refuses a frozen bed with a reason", "[liggghts][ramp]") {
+  auto rig = makeLiggghtsRig("ramp_45", LaunchOptions{});
+  REQUIRE(rig);
+  auto unknown = makeLiggghtsRig("tilting_box", LaunchOptions{});
+  REQUIRE_FALSE(unknown);
+  CHECK(unknown.error().find("ramp_45") != std::string::npos);
+  RampLiggghts ligg(LaunchOptions{});
+  auto r = runIn(ligg, rampParams({{"run.bed", "frozen"}}), "ramp_frozen");
+  REQUIRE_FALSE(r);
+  CHECK(r.error().find("run.bed = frozen") != std::string::npos);
+}
+
+// A sphere with type-A rolling resistance mu_r (no slip, I = 2/5 m R^2) accelerates down the
+// incline at 5/7 g (sin a - mu_r cos a) and decelerates on the floor at 5/7 g mu_r; it stops
+// short of the no-loss distance v_foot^2 / (2 x 5/7 g mu_r) (it loses energy at the foot, which
+// has no closed form). The cdt rolling torque is the same as ours for a body on a fixed wall, so
+// the rest distance must agree with our engine's.
+TEST_CASE("liggghts: a sphere with type-A rolling resistance rolls down the ramp as on our engine and as the closed "
+          "forms say",
+          "[liggghts][ramp]") {
+  if (!haveLiggghts()) {
+    WARN("SKIPPED: liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin)");
+    return;
+  }
+  const double muR = 0.2, g = 9.81, a = M_PI / 4;
+  const auto params = rampParams({{"run.seed_kind", "sphere"},
+                                  {"run.bed", "plane"},
+                                  {"engine.rolling_model", "constant_torque"},
+                                  {"interaction.sphere-soil.rolling_friction", muR},
+                                  {"interaction.sphere-soil.static_friction", 1.0}});
+  RampLiggghts ligg(LaunchOptions{});
+  auto rl = runIn(ligg, params, "ramp_sphere_liggghts");
+  if (!rl) FAIL(rl.error());
+  rigs::Ramp45 ours;
+  auto ro = runIn(ours, params, "ramp_sphere_ours");
+  if (!ro) FAIL(ro.error());
+  CHECK(rl->engine == "liggghts 3.8");
+  const double sL = rl->truth.values.at(0), sO = ro->truth.values.at(0);
+  const auto& repL = rl->extra["replicates"][0];
+  const auto& repO = ro->extra["replicates"][0];
+  REQUIRE(repL["incline_acceleration_m_s2"].is_number());
+  REQUIRE(repL["floor_deceleration_m_s2"].is_number());
+  const double expIncline = 5.0 / 7.0 * g * (std::sin(a) - muR * std::cos(a));
+  const double expFloor = 5.0 / 7.0 * g * muR;
+  const double incL = repL["incline_acceleration_m_s2"].get<double>(), floorL = repL["floor_deceleration_m_s2"].get<double>();
+  const double incO = repO["incline_acceleration_m_s2"].get<double>(), floorO = repO["floor_deceleration_m_s2"].get<double>();
+  WARN("ramp sphere mu_r = " << muR << ": liggghts S = " << sL << " mm (ruler " << rl->instrument.values.at(0)
+                             << "), incline " << incL << ", floor " << floorL << " m/s^2; seedlab S = " << sO
+                             << " mm (ruler " << ro->instrument.values.at(0) << "), incline " << incO << ", floor "
+                             << floorO << "; closed forms " << expIncline << ", " << expFloor);
+  CHECK(std::abs(sL - sO) <= 0.05 * sO);
+  CHECK(std::abs(rl->instrument.values.at(0) - ro->instrument.values.at(0)) <= 0.05 * ro->instrument.values.at(0));
+  CHECK(std::abs(incL - expIncline) < 0.02 * expIncline);
+  CHECK(std::abs(floorL - expFloor) < 0.02 * expFloor);
+  CHECK(std::abs(incO - expIncline) < 0.02 * expIncline);
+  CHECK(std::abs(floorO - expFloor) < 0.02 * expFloor);
+  // The ruler reads the rest position within half a millimetre; it lies on the floor, short of
+  // the no-loss bound (the whole incline at the closed-form acceleration, then the floor).
+  CHECK(std::abs(rl->instrument.values.at(0) - sL) <= 0.5);
+  const double bound = 2 * expIncline * 0.1 / (2 * expFloor) * 1e3;
+  CHECK(sL > 0.0);
+  CHECK(sL < bound);
+  CHECK(std::abs(repL["release_offset_m"].get<double>()) < 1e-9);
+  const auto dir = fs::temp_directory_path() / "seedlab_liggghts_test_ramp_sphere_liggghts";
+  CHECK(fs::exists(dir / "ramp_path.csv"));
+  CHECK(fs::exists(dir / "liggghts/rep0/in.seedlab"));
+  CHECK(fs::exists(dir / "liggghts/rep0/incline.stl"));
 }

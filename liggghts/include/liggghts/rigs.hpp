@@ -23,6 +23,20 @@ class DropTowerLiggghts final : public rigs::Rig {
   LaunchOptions mOptions;
 };
 
+/// The 45 degree ramp on LIGGGHTS: the same seed, release pose, materials, rest detector and
+/// ruler as rigs::Ramp45 (rigs/ramp_instrument.hpp), the incline and the floor as STL quads; the
+/// seed's states are read back from LIGGGHTS's dumps. run.bed = plane only (a frozen bed is
+/// refused for now). Writes ramp_path.csv and the case under liggghts/rep<k>/.
+class RampLiggghts final : public rigs::Rig {
+ public:
+  explicit RampLiggghts(LaunchOptions options) : mOptions(std::move(options)) {}
+  rigs::ParamSchema schema() const override;
+  std::expected<rigs::RigResult, std::string> run(rigs::RunContext& ctx) override;
+
+ private:
+  LaunchOptions mOptions;
+};
+
 /// The LIGGGHTS version of a registered rig, or an error naming the rigs that have one.
 std::expected<std::unique_ptr<rigs::Rig>, std::string> makeLiggghtsRig(const std::string& rig, const LaunchOptions& o);
 

@@ -50,6 +50,7 @@ struct DumpAtom {
   long id = 0;
   int type = 0;
   Vec3 x = Vec3::Zero(), v = Vec3::Zero();
+  Vec3 omega = Vec3::Zero();  ///< angular velocity, when the dump has omegax omegay omegaz (else zero)
   double radius = 0.0;
 };
 /// One snapshot (atoms sorted by id).
@@ -57,8 +58,8 @@ struct DumpSnapshot {
   std::int64_t step = 0;
   std::vector<DumpAtom> atoms;
 };
-/// Reads a text "dump custom" file with (at least) the columns id type x y z vx vy vz radius.
-/// Snapshots without atoms are skipped.
+/// Reads a text "dump custom" file with (at least) the columns id type x y z vx vy vz radius,
+/// and omegax omegay omegaz if present. Snapshots without atoms are skipped.
 std::expected<std::vector<DumpSnapshot>, std::string> readDump(const std::filesystem::path& path);
 
 /// Rigid-body state fitted to element spheres: centre of mass and orientation (Kabsch fit of
