@@ -9,6 +9,8 @@
 
 #include <fmt/format.h>
 
+#include "dem/world.hpp"
+
 namespace dem::liggghts {
 
 std::string num(double v) { return fmt::format("{}", v); }
@@ -195,6 +197,68 @@ std::string multisphereTemplateFix(const std::string& id, int atomType, const Mu
   s += fmt::format(" type 1 mass {} inertia_tensor {} {} {} {} {} {} use_density\n", num(t.mass), num(I(0, 0)), num(I(0, 1)),
                    num(I(0, 2)), num(I(1, 1)), num(I(1, 2)), num(I(2, 2)));
   return s;
+}
+
+std::expected<OneSeedCase, std::string> prepareOneSeedCase(const rigs::ParamSet& p, const std::filesystem::path& dataDir,
+                                                           const std::string& rigName, bool allowApprox) {
+  if (const std::string bed = p.text("run.bed"); bed != "plane")
+    return std::unexpected(fmt::format("{} --engine liggghts: run.bed = {} is not supported yet; use run.bed = "
+                                       "plane (a frozen bed needs fixed-atom masses mapped as our engine's fixed "
+                                       "bodies; see liggghts/README.md)",
+                                       rigName, bed));
+  auto seed = rigs::seedModel(p, dataDir);
+  if (!seed) return std::unexpected(seed.error());
+  auto db = rigs::loadMaterials(p, {seed->material, "soil"}, {});
+  if (!db) return std::unexpected(db.error());
+  OneSeedCase c;
+  c.seed = std::move(*seed);
+  c.seedMaterial = *db->material(c.seed.material);
+  c.soilMaterial = *db->material("soil");
+  c.types = {{c.seed.material, c.seedMaterial}, {"soil", c.soilMaterial}};
+  c.pairs = {{1, 2, *db->interaction(c.seed.material, "soil"), true},
+             {1, 1, *db->interaction(c.seed.material, c.seed.material), false},
+             {2, 2, *db->interaction("soil", "soil"), false}};
+  auto mapping = mapContactModel(p, c.types, c.pairs, allowApprox, c.seed.minRadius);
+  if (!mapping) return std::unexpected(rigName + " --engine liggghts: " + mapping.error());
+  c.mapping = std::move(*mapping);
+  auto dt = rigs::chooseTimeStep(p, {c.seedMaterial, c.soilMaterial}, c.seed.minRadius, 0.4);
+  if (!dt) return std::unexpected(dt.error());
+  c.dt = *dt;
+  return c;
+}
+
+std::string scriptPreamble() {
+  return "atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\nunits si\n";
+}
+
+std::string gravityFix() {
+  const Vec3 g = WorldSettings{}.gravity;
+  return fmt::format("fix gravity all gravity {} vector {} {} {}\n", num(g.norm()), num(g.x() / g.norm()),
+                     num(g.y() / g.norm()), num(g.z() / g.norm()));
+}
+
+std::string oneSeedBlock(bool single, const Vec3& com, const MultisphereTemplate& t, const Vec3& regionHalf,
+                         std::int64_t& insertStep) {
+  std::string in;
+  if (single) {
+    in += fmt::format("create_atoms 1 single {} {} {} units box\n", num(com.x()), num(com.y()), num(com.z()));
+    in += fmt::format("set atom 1 diameter {} density {}\n", num(2.0 * t.radii[0]), num(t.density));
+    in += "fix integrate all nve/sphere\n";
+    insertStep = 0;
+    return in;
+  }
+  in += multisphereTemplateFix("seedtpl", 1, t, 15485863);
+  in += "fix seeddist all particledistribution/discrete 32452843 1 seedtpl 1.0\n";
+  const Vec3& h = regionHalf;
+  const bool tiny = 8.0 * h.x() * h.y() * h.z() < 1e-10;
+  in += fmt::format("region seedregion block {} {} {} {} {} {} units box{}\n", num(com.x() - h.x()), num(com.x() + h.x()),
+                    num(com.y() - h.y()), num(com.y() + h.y()), num(com.z() - h.z()), num(com.z() + h.z()),
+                    tiny ? " volume_limit 1e-30" : "");
+  in += "fix insert all insert/pack seed 49979687 distributiontemplate seeddist insert_every once overlapcheck no "
+        "orientation template particles_in_region 1 region seedregion ntry_mc 10000\n";
+  in += "fix ms all multisphere\n";
+  insertStep = 1;
+  return in;
 }
 
 }  // namespace dem::liggghts

@@ -87,11 +87,6 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
   const auto& p = ctx.params;
   const std::string preset = p.text("run.preset");
   const std::string bedKind = p.text("run.bed");
-  if (bedKind != "plane")
-    return std::unexpected(fmt::format("drop_tower --engine liggghts: run.bed = {} is not supported yet; use run.bed = "
-                                       "plane (a frozen bed needs fixed-atom masses mapped as our engine's fixed "
-                                       "bodies; see liggghts/README.md)",
-                                       bedKind));
   const double h1 = p.real("drop.height_m");
   const double fps = p.real("camera.fps");
   const double phase = p.real("camera.phase_s");
@@ -100,26 +95,18 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
   const bool paper = preset == "paper";
   const double boxSize = p.optionalReal("drop.box_size_m").value_or(paper ? 0.1 : 0.05);
 
-  auto seed = rigs::seedModel(p, ctx.dataDir);
-  if (!seed) return std::unexpected(seed.error());
-  auto db = rigs::loadMaterials(p, {seed->material, "soil"}, {});
-  if (!db) return std::unexpected(db.error());
-  const Material seedMat = *db->material(seed->material);
-  const Material soilMat = *db->material("soil");
-  const InteractionParams seedSoil = *db->interaction(seed->material, "soil");
-  const InteractionParams soilSoil = *db->interaction("soil", "soil");
-  const InteractionParams seedSeed = *db->interaction(seed->material, seed->material);
-  const std::vector<AtomType> types = {{seed->material, seedMat}, {"soil", soilMat}};
-  // Only the seed-soil pair touches (one seed on the bed plane); the others are written for
-  // completeness with inContact = false so that their JKR/bond values are not refused.
-  const std::vector<TypePair> pairs = {{1, 2, seedSoil, true}, {1, 1, seedSeed, false}, {2, 2, soilSoil, false}};
-  auto mapping = mapContactModel(p, types, pairs, mOptions.allowApprox, seed->minRadius);
-  if (!mapping) return std::unexpected("drop_tower --engine liggghts: " + mapping.error());
-  auto dt = rigs::chooseTimeStep(p, {seedMat, soilMat}, seed->minRadius, 0.4);
-  if (!dt) return std::unexpected(dt.error());
+  auto cs = prepareOneSeedCase(p, ctx.dataDir, "drop_tower", mOptions.allowApprox);
+  if (!cs) return std::unexpected(cs.error());
+  const rigs::SeedModel& seed = cs->seed;
+  const Material& seedMat = cs->seedMaterial;
+  const Material& soilMat = cs->soilMaterial;
+  const InteractionParams& seedSoil = cs->pairs[0].params;
+  const InteractionParams& soilSoil = cs->pairs[2].params;
+  const ModelMapping& mapping = cs->mapping;
+  const double dt = cs->dt;
   const double surface = 0.0;
 
-  auto dcam = rigs::makeDropCamera(p, h1, seed->length, surface);
+  auto dcam = rigs::makeDropCamera(p, h1, seed.length, surface);
   if (!dcam) return std::unexpected(dcam.error());
   auto renderer = render::SceneRenderer::create();
   if (!renderer) return std::unexpected("drop_tower camera: " + renderer.error());
@@ -132,13 +119,13 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
   result.unit = "1";
   result.preset = preset;
   result.engine = cEngineName;
-  const auto steps = static_cast<std::int64_t>(std::ceil(tMax / *dt));
-  const auto truthStride = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(1e-4 / *dt)));
+  const auto steps = static_cast<std::int64_t>(std::ceil(tMax / dt));
+  const auto truthStride = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(1e-4 / dt)));
   nlohmann::json runs = nlohmann::json::array();
   double liggghtsSeconds = 0.0;
 
   for (int rep = 0; rep < reps; ++rep) {
-    const rigs::DropSeedPose sp = rigs::dropSeedPose(p, *seed, rep, surface + h1);
+    const rigs::DropSeedPose sp = rigs::dropSeedPose(p, seed, rep, surface + h1);
     const ClumpTemplate& tpl = *sp.tpl;
     const MassProperties mp = computeMassProperties(tpl, seedMat.density);
     const Mat3 rot = sp.pose.linear();
@@ -157,44 +144,29 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
     const double half = 0.5 * boxSize + h1;
     if (auto ok = writeStl(caseDir / "bed.stl", "bed", quad(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), half, half)); !ok)
       return std::unexpected(ok.error());
-    const double top = surface + h1 + 3.0 * seed->length + 0.01;
-    const double skin = std::max(0.1 * seed->minRadius, 2e-4);
+    const double top = surface + h1 + 3.0 * seed.length + 0.01;
+    const double skin = std::max(0.1 * seed.minRadius, 2e-4);
     std::string in;
-    in += fmt::format("# seedlab drop_tower on LIGGGHTS 3.8: replicate {} ({} {}), written by seedlab\n", rep, seed->kind,
+    in += fmt::format("# seedlab drop_tower on LIGGGHTS 3.8: replicate {} ({} {}), written by seedlab\n", rep, seed.kind,
                       single ? "sphere" : "multisphere");
-    in += "atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\nunits si\n";
+    in += scriptPreamble();
     in += fmt::format("region domain block {} {} {} {} {} {} units box\ncreate_box 2 domain\n", num(-half - 0.01),
                       num(half + 0.01), num(-half - 0.01), num(half + 0.01), num(surface - 0.01), num(top));
     in += fmt::format("neighbor {} bin\nneigh_modify delay 0\n", num(skin));
-    in += materialBlock(types, pairs, *mapping);
-    in += fmt::format("timestep {}\n", num(*dt));
-    const Vec3 g = WorldSettings{}.gravity;
-    in += fmt::format("fix gravity all gravity {} vector {} {} {}\n", num(g.norm()), num(g.x() / g.norm()),
-                      num(g.y() / g.norm()), num(g.z() / g.norm()));
+    in += materialBlock(cs->types, cs->pairs, mapping);
+    in += fmt::format("timestep {}\n", num(dt));
+    in += gravityFix();
     in += "fix bed all mesh/surface file bed.stl type 2\n";
-    in += fmt::format("fix walls all wall/gran {} mesh n_meshes 1 meshes bed\n", mapping->wallModel);
+    in += fmt::format("fix walls all wall/gran {} mesh n_meshes 1 meshes bed\n", mapping.wallModel);
+    MultisphereTemplate mt;
+    mt.centres = bodyCoords;
+    mt.radii = tpl.radii;
+    mt.mass = mp.mass;
+    mt.inertia = rot * mp.inertia * rot.transpose();
+    mt.density = seedMat.density;
     std::int64_t step0 = 0;
-    if (single) {
-      in += fmt::format("create_atoms 1 single {} {} {} units box\n", num(com.x()), num(com.y()), num(com.z()));
-      in += fmt::format("set atom 1 diameter {} density {}\n", num(2.0 * tpl.radii[0]), num(seedMat.density));
-      in += "fix integrate all nve/sphere\n";
-    } else {
-      MultisphereTemplate mt;
-      mt.centres = bodyCoords;
-      mt.radii = tpl.radii;
-      mt.mass = mp.mass;
-      mt.inertia = rot * mp.inertia * rot.transpose();
-      mt.density = seedMat.density;
-      in += multisphereTemplateFix("seedtpl", 1, mt, 15485863);
-      in += "fix seeddist all particledistribution/discrete 32452843 1 seedtpl 1.0\n";
-      // insert/pack needs a region of at least 1e-10 m^3: 2 x 2 mm wide, 0.05 mm high about the centre.
-      in += fmt::format("region seedregion block {} {} {} {} {} {} units box\n", num(com.x() - 1e-3), num(com.x() + 1e-3),
-                        num(com.y() - 1e-3), num(com.y() + 1e-3), num(com.z() - 2.5e-5), num(com.z() + 2.5e-5));
-      in += "fix insert all insert/pack seed 49979687 distributiontemplate seeddist insert_every once overlapcheck no "
-            "orientation template particles_in_region 1 region seedregion ntry_mc 10000\n";
-      in += "fix ms all multisphere\n";
-      step0 = 1;  // inserted at step 1
-    }
+    // insert/pack places the seed anywhere in a 2 x 2 mm box, 0.05 mm high, about the centre.
+    in += oneSeedBlock(single, com, mt, Vec3(1e-3, 1e-3, 2.5e-5), step0);
     in += "thermo_style custom step atoms ke cpu\nthermo_modify lost ignore norm no\n";
     in += fmt::format("thermo {}\n", std::max<std::int64_t>(1, steps / 100));
     // Camera frames: the first step at or after each frame time phase + k / fps.
@@ -214,7 +186,7 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
       if (!f) return std::unexpected(fmt::format("cannot write '{}'", (caseDir / "in.seedlab").string()));
     }
     if (ctx.stopRequested()) throw rigs::Interrupted{};
-    auto report = runCase(caseDir, "in.seedlab", mOptions, *dt, tMax, *ctx.progress, ctx.stop);
+    auto report = runCase(caseDir, "in.seedlab", mOptions, dt, tMax, *ctx.progress, ctx.stop);
     if (!report) return std::unexpected(report.error());
     liggghtsSeconds += report->wallSeconds;
     auto truthDump = readDump(caseDir / "truth.dump");
@@ -231,7 +203,7 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
     std::optional<SeedState> last;
     for (const auto& snap : *truthDump) {
       if (snap.step < step0) continue;
-      const double t = static_cast<double>(snap.step - step0) * *dt;
+      const double t = static_cast<double>(snap.step - step0) * dt;
       auto st = seedState(snap, bodyCoords, mp.mass);
       if (!st) return std::unexpected(st.error());
       if (std::isnan(h1Actual)) h1Actual = st->lowest - surface;
@@ -277,7 +249,7 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
     double apexImageHeight = -1e300;
     for (const auto& snap : *frameDump) {
       if (snap.step < step0) continue;
-      const double t = static_cast<double>(snap.step - step0) * *dt;
+      const double t = static_cast<double>(snap.step - step0) * dt;
       if (t + 1e-12 < phase) continue;
       if (t > r.endTime + 1e-12) break;
       auto st = seedState(snap, bodyCoords, mp.mass);
@@ -323,21 +295,21 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
 
   auto& x = result.extra;
   rigs::addDropRunExtra(x, p, *dcam,
-                        rigs::DropRunInfo{h1, *dt, surface, bedKind, &*seed, seedMat, soilMat, seedSoil, soilSoil});
+                        rigs::DropRunInfo{h1, dt, surface, bedKind, &seed, seedMat, soilMat, seedSoil, soilSoil});
   x["preset_values"] = {{"drop.box_size_m", boxSize}};
   x["video_frames"] = 0;
   x["liggghts"] = {{"np", mOptions.np},
                    {"mpi_args", mOptions.mpiArgs},
                    {"hostfile", mOptions.hostfile},
                    {"allow_approx", mOptions.allowApprox},
-                   {"approximate", mapping->approximate},
-                   {"model", mapping->toJson()},
-                   {"truth_dump_interval_s", static_cast<double>(truthStride) * *dt},
+                   {"approximate", mapping.approximate},
+                   {"model", mapping.toJson()},
+                   {"truth_dump_interval_s", static_cast<double>(truthStride) * dt},
                    {"truth_note", "truth (apex, impact and rest) is sampled every truth_dump_interval_s, not every step; "
                                   "e_truth_velocity_ratio uses the samples around the contact"},
                    {"wall_seconds", liggghtsSeconds},
                    {"runs", runs}};
-  if (mapping->approximate) x["approximate"] = true;
+  if (mapping.approximate) x["approximate"] = true;
   return result;
 }
 

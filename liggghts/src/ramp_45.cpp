@@ -75,34 +75,21 @@ std::expected<RampState, std::string> rampState(const DumpSnapshot& s, const std
 std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& ctx) {
   const auto& p = ctx.params;
   const std::string preset = p.text("run.preset");
-  const std::string bedKind = p.text("run.bed");
-  if (bedKind != "plane")
-    return std::unexpected(fmt::format("ramp_45 --engine liggghts: run.bed = {} is not supported yet; use run.bed = "
-                                       "plane (a frozen bed needs fixed-atom masses mapped as our engine's fixed "
-                                       "bodies; see liggghts/README.md)",
-                                       bedKind));
   const rigs::RampSettings rs = rigs::rampSettings(p);
   const int reps = static_cast<int>(p.integer("run.reps"));
   const auto baseSeed = static_cast<std::uint64_t>(p.integer("run.random_seed"));
   const double restSpeed = p.real("ramp.rest_speed_m_s"), restHold = p.real("ramp.rest_hold_s");
 
-  auto seed = rigs::seedModel(p, ctx.dataDir);
-  if (!seed) return std::unexpected(seed.error());
-  auto db = rigs::loadMaterials(p, {seed->material, "soil"}, {});
-  if (!db) return std::unexpected(db.error());
-  const Material seedMat = *db->material(seed->material);
-  const Material soilMat = *db->material("soil");
-  const InteractionParams seedSoil = *db->interaction(seed->material, "soil");
-  const InteractionParams soilSoil = *db->interaction("soil", "soil");
-  const InteractionParams seedSeed = *db->interaction(seed->material, seed->material);
-  const std::vector<AtomType> types = {{seed->material, seedMat}, {"soil", soilMat}};
-  // Only the seed-soil pair touches (one seed on the soil-faced incline and floor).
-  const std::vector<TypePair> pairs = {{1, 2, seedSoil, true}, {1, 1, seedSeed, false}, {2, 2, soilSoil, false}};
-  auto mapping = mapContactModel(p, types, pairs, mOptions.allowApprox, seed->minRadius);
-  if (!mapping) return std::unexpected("ramp_45 --engine liggghts: " + mapping.error());
-  auto dt = rigs::chooseTimeStep(p, {seedMat, soilMat}, seed->minRadius, 0.4);
-  if (!dt) return std::unexpected(dt.error());
-  const bool isSphere = seed->kind == "sphere";
+  auto cs = prepareOneSeedCase(p, ctx.dataDir, "ramp_45", mOptions.allowApprox);
+  if (!cs) return std::unexpected(cs.error());
+  const rigs::SeedModel& seed = cs->seed;
+  const Material& seedMat = cs->seedMaterial;
+  const Material& soilMat = cs->soilMaterial;
+  const InteractionParams& seedSoil = cs->pairs[0].params;
+  const InteractionParams& soilSoil = cs->pairs[2].params;
+  const ModelMapping& mapping = cs->mapping;
+  const double dt = cs->dt;
+  const bool isSphere = seed.kind == "sphere";
 
   // Geometry (our planes are infinite; the quads cover every place the seed can reach). The
   // incline quad runs from the foot up the slope past the release point by a seed length plus
@@ -112,16 +99,16 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
   // its no-loss foot speed within ramp.max_time_s; a seed past its end is lost and reported.
   const Vec3 n = rs.normal(), down = rs.down();
   const double g = WorldSettings{}.gravity.norm();
-  const double inclineLength = rs.length + seed->length + 0.02;
+  const double inclineLength = rs.length + seed.length + 0.02;
   const double dropHeight = rs.length * std::sin(rs.angle);
   const double muR = seedSoil.rollingFriction;
   double floorLength = std::sqrt(2.0 * g * dropHeight) * rs.maxTime;
-  if (muR > 0.0 && mapping->pairStyle.find("rolling_friction") != std::string::npos)
+  if (muR > 0.0 && mapping.pairStyle.find("rolling_friction") != std::string::npos)
     floorLength = std::min(floorLength, 2.0 * dropHeight / muR);
-  floorLength = std::clamp(floorLength, 0.05, 20.0) + 2.0 * seed->length;
+  floorLength = std::clamp(floorLength, 0.05, 20.0) + 2.0 * seed.length;
   const double halfWidth = 0.1;
   const double xLo = -inclineLength * std::cos(rs.angle) - 0.01, xHi = floorLength + 0.01;
-  const double zHi = inclineLength * std::sin(rs.angle) + 2.0 * seed->length + 0.01;
+  const double zHi = inclineLength * std::sin(rs.angle) + 2.0 * seed.length + 0.01;
 
   rigs::RigResult result;
   result.rig = "ramp_45";
@@ -129,17 +116,17 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
   result.unit = "mm";
   result.preset = preset;
   result.engine = cEngineName;
-  const auto steps = static_cast<std::int64_t>(std::ceil(rs.maxTime / *dt));
+  const auto steps = static_cast<std::int64_t>(std::ceil(rs.maxTime / dt));
   const auto stride = std::max<std::int64_t>(
-      1, static_cast<std::int64_t>(std::floor(std::min(1e-4, rs.sampleInterval) / *dt)));
-  const auto chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::round(5e-3 / *dt)));
-  const auto quietChunks = static_cast<std::int64_t>(std::ceil(restHold / (static_cast<double>(chunk) * *dt))) + 2;
+      1, static_cast<std::int64_t>(std::floor(std::min(1e-4, rs.sampleInterval) / dt)));
+  const auto chunk = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::round(5e-3 / dt)));
+  const auto quietChunks = static_cast<std::int64_t>(std::ceil(restHold / (static_cast<double>(chunk) * dt))) + 2;
   nlohmann::json repsJson = nlohmann::json::array(), runs = nlohmann::json::array();
   std::vector<rigs::RampPathSample> firstPath;
   double liggghtsSeconds = 0.0;
 
   for (int rep = 0; rep < reps; ++rep) {
-    const rigs::RampSeedPose sp = rigs::rampSeedPose(p, *seed, rs, rep, 0.0);
+    const rigs::RampSeedPose sp = rigs::rampSeedPose(p, seed, rs, rep, 0.0);
     const ClumpTemplate& tpl = *sp.tpl;
     const MassProperties mp = computeMassProperties(tpl, seedMat.density);
     const Mat3 rot = sp.pose.linear();
@@ -163,48 +150,32 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
                            quad(Vec3(0.5 * floorLength, 0, 0), Vec3::UnitX(), Vec3::UnitY(), 0.5 * floorLength, halfWidth));
         !ok)
       return std::unexpected(ok.error());
-    const double skin = std::max(0.1 * seed->minRadius, 2e-4);
+    const double skin = std::max(0.1 * seed.minRadius, 2e-4);
     std::string in;
-    in += fmt::format("# seedlab ramp_45 on LIGGGHTS 3.8: replicate {} ({} {}), written by seedlab\n", rep, seed->kind,
+    in += fmt::format("# seedlab ramp_45 on LIGGGHTS 3.8: replicate {} ({} {}), written by seedlab\n", rep, seed.kind,
                       single ? "sphere" : "multisphere");
-    in += "atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\nunits si\n";
+    in += scriptPreamble();
     in += fmt::format("region domain block {} {} {} {} {} {} units box\ncreate_box 2 domain\n", num(xLo), num(xHi),
                       num(-halfWidth - 0.01), num(halfWidth + 0.01), num(-0.01), num(zHi));
     // Bins of 2 cm: a lone seed needs no finer ones, and fine bins under the long floor quad made
     // the mesh neighbour list the cost of the run (6x slower for the sphere; same states).
     in += fmt::format("neighbor {} bin\nneigh_modify delay 0 binsize 0.02\n", num(skin));
-    in += materialBlock(types, pairs, *mapping);
-    in += fmt::format("timestep {}\n", num(*dt));
-    const Vec3 gv = WorldSettings{}.gravity;
-    in += fmt::format("fix gravity all gravity {} vector {} {} {}\n", num(gv.norm()), num(gv.x() / gv.norm()),
-                      num(gv.y() / gv.norm()), num(gv.z() / gv.norm()));
+    in += materialBlock(cs->types, cs->pairs, mapping);
+    in += fmt::format("timestep {}\n", num(dt));
+    in += gravityFix();
     in += "fix incline all mesh/surface file incline.stl type 2\n";
     in += "fix floor all mesh/surface file floor.stl type 2\n";
-    in += fmt::format("fix walls all wall/gran {} mesh n_meshes 2 meshes incline floor\n", mapping->wallModel);
+    in += fmt::format("fix walls all wall/gran {} mesh n_meshes 2 meshes incline floor\n", mapping.wallModel);
+    MultisphereTemplate mt;
+    mt.centres = bodyCoords;
+    mt.radii = tpl.radii;
+    mt.mass = mp.mass;
+    mt.inertia = rot * mp.inertia * rot.transpose();
+    mt.density = seedMat.density;
     std::int64_t step0 = 0;
-    if (single) {
-      in += fmt::format("create_atoms 1 single {} {} {} units box\n", num(com.x()), num(com.y()), num(com.z()));
-      in += fmt::format("set atom 1 diameter {} density {}\n", num(2.0 * tpl.radii[0]), num(seedMat.density));
-      in += "fix integrate all nve/sphere\n";
-    } else {
-      MultisphereTemplate mt;
-      mt.centres = bodyCoords;
-      mt.radii = tpl.radii;
-      mt.mass = mp.mass;
-      mt.inertia = rot * mp.inertia * rot.transpose();
-      mt.density = seedMat.density;
-      in += multisphereTemplateFix("seedtpl", 1, mt, 15485863);
-      in += "fix seeddist all particledistribution/discrete 32452843 1 seedtpl 1.0\n";
-      // A 20 nm cube about the exact centre of mass (volume_limit lowers LIGGGHTS's 1e-10 m^3
-      // minimum region volume), so that the seed starts 1 um off the incline as in our engine.
-      constexpr double h = 1e-8;
-      in += fmt::format("region seedregion block {} {} {} {} {} {} units box volume_limit 1e-30\n", num(com.x() - h),
-                        num(com.x() + h), num(com.y() - h), num(com.y() + h), num(com.z() - h), num(com.z() + h));
-      in += "fix insert all insert/pack seed 49979687 distributiontemplate seeddist insert_every once overlapcheck no "
-            "orientation template particles_in_region 1 region seedregion ntry_mc 10000\n";
-      in += "fix ms all multisphere\n";
-      step0 = 1;  // inserted at step 1
-    }
+    // A 20 nm cube about the exact centre of mass, so that the seed starts 1 um off the incline
+    // as in our engine.
+    in += oneSeedBlock(single, com, mt, Vec3::Constant(1e-8), step0);
     in += "thermo_style custom step atoms ke cpu\nthermo_modify lost ignore norm no\n";
     in += fmt::format("thermo {}\n", std::max<std::int64_t>(1, steps / 100));
     if (!single) in += "run 1\nunfix insert\n";
@@ -233,7 +204,7 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
       if (!f) return std::unexpected(fmt::format("cannot write '{}'", (caseDir / "in.seedlab").string()));
     }
     if (ctx.stopRequested()) throw rigs::Interrupted{};
-    auto report = runCase(caseDir, "in.seedlab", mOptions, *dt, rs.maxTime, *ctx.progress, ctx.stop);
+    auto report = runCase(caseDir, "in.seedlab", mOptions, dt, rs.maxTime, *ctx.progress, ctx.stop);
     if (!report) return std::unexpected(report.error());
     liggghtsSeconds += report->wallSeconds;
     auto dump = readDump(caseDir / "truth.dump");
@@ -253,7 +224,7 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
         releaseOffset = (st->fit.position - com).norm();
         continue;  // our engine's first state is after its first step
       }
-      endTime = static_cast<double>(snap.step - step0) * *dt;
+      endTime = static_cast<double>(snap.step - step0) * dt;
       last = std::move(*st);
       if (tracker.update(endTime, last->fit.position, last->fit.velocity, last->fit.angularVelocity, last->onIncline,
                          last->onFloor))
@@ -287,22 +258,22 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
   result.files.push_back("ramp_path.csv");
   auto& x = result.extra;
   x["replicates"] = repsJson;
-  rigs::addRampRunExtra(x, p, rs, rigs::RampRunInfo{*dt, 0.0, &*seed, seedMat, soilMat, seedSoil, soilSoil});
+  rigs::addRampRunExtra(x, p, rs, rigs::RampRunInfo{dt, 0.0, &seed, seedMat, soilMat, seedSoil, soilSoil});
   x["video_frames"] = 0;
   x["liggghts"] = {{"np", mOptions.np},
                    {"mpi_args", mOptions.mpiArgs},
                    {"hostfile", mOptions.hostfile},
                    {"allow_approx", mOptions.allowApprox},
-                   {"approximate", mapping->approximate},
-                   {"model", mapping->toJson()},
+                   {"approximate", mapping.approximate},
+                   {"model", mapping.toJson()},
                    {"floor_quad_length_m", floorLength},
                    {"quad_half_width_m", halfWidth},
-                   {"dump_interval_s", static_cast<double>(stride) * *dt},
-                   {"stop_check_interval_s", static_cast<double>(chunk) * *dt},
+                   {"dump_interval_s", static_cast<double>(stride) * dt},
+                   {"stop_check_interval_s", static_cast<double>(chunk) * dt},
                    {"truth_note", "the rest detector and the path are fed every dump_interval_s, not every step"},
                    {"wall_seconds", liggghtsSeconds},
                    {"runs", runs}};
-  if (mapping->approximate) x["approximate"] = true;
+  if (mapping.approximate) x["approximate"] = true;
   return result;
 }
 

@@ -2,6 +2,7 @@
 /// Writing a LIGGGHTS 3.8 case from a rig definition (liggghts/README.md has the model mapping):
 /// STL files of the walls, materials and the contact model, particle templates. Each helper
 /// returns input-script text; the rig backends (liggghts/drop_tower.hpp) put them together.
+#include <cstdint>
 #include <expected>
 #include <filesystem>
 #include <string>
@@ -12,6 +13,7 @@
 #include "dem/material.hpp"
 #include "dem/types.hpp"
 #include "rigs/params.hpp"
+#include "rigs/rig_common.hpp"
 
 namespace dem::liggghts {
 
@@ -82,6 +84,39 @@ struct MultisphereTemplate {
 /// "fix <id> all particletemplate/multisphere ..." with explicit mass and inertia (use_density).
 std::string multisphereTemplateFix(const std::string& id, int atomType, const MultisphereTemplate& t,
                                    std::uint64_t seed);
+
+/// What a one-seed case (drop tower, ramp) needs: the seed, atom types 1 = seed and 2 = soil
+/// (the soil-faced walls), the pairs (only seed-soil touches; the others are written with
+/// inContact = false so that their JKR or bond values are not refused), the model mapping and the
+/// time step (0.4 of the Rayleigh step unless engine.time_step_s is set).
+struct OneSeedCase {
+  rigs::SeedModel seed;
+  Material seedMaterial, soilMaterial;
+  std::vector<AtomType> types;
+  std::vector<TypePair> pairs;
+  ModelMapping mapping;
+  double dt = 0.0;  ///< (unit: s)
+};
+/// Errors name the rig ("drop_tower --engine liggghts: ..."); run.bed other than plane is refused.
+std::expected<OneSeedCase, std::string> prepareOneSeedCase(const rigs::ParamSet& params,
+                                                           const std::filesystem::path& dataDir,
+                                                           const std::string& rigName, bool allowApprox);
+
+/// The opening lines of every case: granular atoms, fixed boundaries, no Newton's third law
+/// across processes, velocities communicated to ghosts, SI units.
+std::string scriptPreamble();
+
+/// "fix gravity" along our engine's gravity (WorldSettings::gravity).
+std::string gravityFix();
+
+/// One seed at the centre of mass `com`: a single sphere (create_atoms with t.radii[0] and
+/// t.density, integrated by nve/sphere) when `single`, else the multisphere template `t` inserted
+/// once, in its template orientation, somewhere in the box of half sizes `regionHalf` about
+/// `com` (volume_limit lowers LIGGGHTS's 1e-10 m^3 minimum region volume for a smaller box),
+/// integrated by fix multisphere. `insertStep` is the step at which the seed exists (0 for the
+/// sphere, 1 for the clump).
+std::string oneSeedBlock(bool single, const Vec3& com, const MultisphereTemplate& t, const Vec3& regionHalf,
+                         std::int64_t& insertStep);
 
 /// Formats a double for an input script (round-trip precision).
 std::string num(double v);
