@@ -151,6 +151,10 @@ TEST_CASE("direct shear: servo holds the load, cohesionless intercept is zero wi
   o["shear.normal_loads_kPa"] = {50.0, 100.0, 200.0};
   o["interaction.soil-soil.jkr_surface_energy_J_m2"] = 0.0;
   o["shear.bonds"] = false;
+  // Ten times Table 6's soil shear modulus: the soft soil (G = 2.73 MPa) is compressed by up to 21 %
+  // at 200 kPa, and its envelope curves so much that even without JKR and bonds the straight-line
+  // fit has an intercept of 27 kPa (README, direct shear). A Coulomb material must not.
+  o["material.soil.shear_modulus_Pa"] = 2.73e7;
   auto r = runShear(o, "cohesionless");
   if (!r) FAIL(r.error());
   // The dead weight holds sigma within 2 % in every 0.1 mm (1 ms) window after the first 0.3 mm.
