@@ -176,8 +176,7 @@ TEST_CASE("direct shear: servo holds the load, cohesionless intercept is zero wi
 }
 
 TEST_CASE("direct shear: JKR and bonds give a clearly positive intercept", "[rig][shear][.slow]") {
-  auto o = quickSample();
-  o["shear.normal_loads_kPa"] = {50.0, 100.0, 200.0};
+  auto o = quickSample();  // the four loads 50-200 kPa: three leave the intercept's interval too wide
   o["shear.bonds"] = true;
   auto r = runShear(o, "cohesive");
   if (!r) FAIL(r.error());
