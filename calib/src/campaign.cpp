@@ -108,7 +108,8 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
         pt.natural.push_back(v);
         values[plan.factors[j].key] = v;
       }
-      values["run.random_seed"] = static_cast<long long>(plan.seed) + r;
+      values["run.random_seed"] =
+          static_cast<long long>(plan.seed) + (plan.seedPerPoint ? static_cast<long long>(i) * plan.replicates : 0) + r;
       if (!values.contains("run.threads")) values["run.threads"] = 1;
       if (!values.contains("video.enabled")) values["video.enabled"] = false;
       auto params = rigs::resolveParams(schema, values, fmt::format("plan '{}', design point {}", plan.name, i + 1));
@@ -308,7 +309,8 @@ std::expected<CampaignPlan, std::string> planFromJson(const nlohmann::json& doc,
   auto fail = [&](const std::string& m) { return std::unexpected(fmt::format("{}: {}", source, m)); };
   static const std::vector<std::string> known = {"name", "rig", "response", "design", "centre_points",
                                                  "plackett_burman_runs", "generators", "replicates", "jobs", "model",
-                                                 "target", "factor", "path", "set", "seed", "lab_mean", "lab_band"};
+                                                 "target", "factor", "path", "set", "seed", "seed_per_point", "lab_mean",
+                                                 "lab_band"};
   for (auto it = doc.begin(); it != doc.end(); ++it)
     if (std::find(known.begin(), known.end(), it.key()) == known.end())
       return fail(fmt::format("unknown key '{}' (allowed: name, rig, design, factor, set, replicates, jobs, ...)", it.key()));
@@ -336,6 +338,10 @@ std::expected<CampaignPlan, std::string> planFromJson(const nlohmann::json& doc,
   if (doc.contains("seed")) {
     if (!doc["seed"].is_number_integer() || doc["seed"].get<long long>() < 0) return fail("key 'seed' must be an integer >= 0");
     p.seed = doc["seed"].get<std::uint64_t>();
+  }
+  if (doc.contains("seed_per_point")) {
+    if (!doc["seed_per_point"].is_boolean()) return fail("key 'seed_per_point' must be true or false");
+    p.seedPerPoint = doc["seed_per_point"].get<bool>();
   }
   for (auto k : {"target", "lab_mean", "lab_band"}) {
     if (!doc.contains(k)) continue;

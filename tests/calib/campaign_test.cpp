@@ -4,6 +4,10 @@
 
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <nlohmann/json.hpp>
 
 #include "calib/campaign.hpp"
 #include "store/run_store.hpp"
@@ -67,4 +71,38 @@ TEST_CASE("a factorial campaign of real rig runs fits the response the rig gives
   REQUIRE(again);
   CHECK(again->ran == 0);
   CHECK(again->reused == 6);
+}
+
+TEST_CASE("seed_per_point gives every design run its own random seed; the default repeats one", "[calib][campaign]") {
+  // The seeds the runs were resolved with, read back from their result.json files.
+  auto seedsOf = [](const fs::path& dir) {
+    std::multiset<long long> seeds;
+    for (const auto& e : fs::recursive_directory_iterator(dir / "runs"))
+      if (e.path().filename() == "result.json") {
+        std::ifstream f(e.path());
+        seeds.insert(nlohmann::json::parse(f)["params"]["run.random_seed"].get<long long>());
+      }
+    return seeds;
+  };
+  auto plan = dropPlan();
+  plan.name = "test-seed-fixed";
+  auto fixedDir = scratch("seed-fixed");
+  REQUIRE(calib::runCampaign(plan, options(fixedDir)));
+  const auto fixedSeeds = seedsOf(fixedDir);
+  REQUIRE(fixedSeeds.size() == 6);
+  CHECK(fixedSeeds.count(1) == 6);  // 4 corners + 2 centre points, all seed 1
+
+  plan.name = "test-seed-per-point";
+  plan.seedPerPoint = true;
+  auto perDir = scratch("seed-per-point");
+  REQUIRE(calib::runCampaign(plan, options(perDir)));
+  const auto perSeeds = seedsOf(perDir);
+  REQUIRE(perSeeds.size() == 6);
+  CHECK(std::set<long long>(perSeeds.begin(), perSeeds.end()).size() == 6);
+  CHECK(*perSeeds.begin() == 1);
+  CHECK(*perSeeds.rbegin() == 6);
+
+  auto parsed = calib::planFromJson({{"name", "x"}, {"rig", "sphere_drop"}, {"seed_per_point", "yes"}}, "plan.toml");
+  REQUIRE_FALSE(parsed);
+  CHECK(parsed.error().find("seed_per_point") != std::string::npos);
 }

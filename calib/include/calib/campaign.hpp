@@ -48,6 +48,10 @@ struct CampaignPlan {
   std::vector<std::vector<double>> pathPoints;  ///< design = path: natural values per point
   nlohmann::json fixed = nlohmann::json::object();  ///< settings for every run (flat key -> value)
   std::uint64_t seed = 1;              ///< base random seed (point replicate r uses seed + r)
+  /// Each design run gets its own random seed (point i, replicate r: seed + i * replicates + r),
+  /// so that repeated points (centre points) sample the scatter of the packing or pose as pure
+  /// error instead of repeating one run bit for bit, and no factor is confounded with it.
+  bool seedPerPoint = false;
   std::optional<double> labMean;       ///< sweep: the lab value to match
   double labBand = 0.0;                ///< sweep: half-width of the lab band
 };
