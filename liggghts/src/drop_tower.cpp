@@ -52,22 +52,11 @@ struct SeedState {
 
 std::expected<SeedState, std::string> seedState(const DumpSnapshot& s, const std::vector<Vec3>& bodyCoords, double mass) {
   SeedState st;
-  std::vector<Vec3> v;
-  for (const auto& a : s.atoms) {
-    if (a.type != 1) continue;
-    st.position.push_back(a.x);
-    st.radius.push_back(a.radius);
-    v.push_back(a.v);
-  }
-  if (st.position.size() != bodyCoords.size())
-    return std::unexpected(fmt::format("LIGGGHTS dump at step {}: {} seed spheres, expected {} (spheres that leave the "
-                                       "domain, i.e. roll off the bed quad, are lost)",
-                                       s.step, st.position.size(), bodyCoords.size()));
-  st.fit = fitRigid(bodyCoords, st.position, v);
-  if (st.fit.residual > 1e-6)
-    return std::unexpected(fmt::format("LIGGGHTS dump at step {}: the seed's spheres do not fit the template "
-                                       "(RMS misfit {:.3g} m): atom order differs from the template's",
-                                       s.step, st.fit.residual));
+  auto seed = seedSnapshot(s, bodyCoords, "roll off the bed quad");
+  if (!seed) return std::unexpected(seed.error());
+  st.position = std::move(seed->centres);
+  st.radius = std::move(seed->radii);
+  st.fit = seed->fit;
   st.body.assign(st.position.size(), 0);
   st.material.assign(st.position.size(), 0);
   st.bodyPos = {st.fit.position};

@@ -42,25 +42,11 @@ struct RampState {
 std::expected<RampState, std::string> rampState(const DumpSnapshot& s, const std::vector<Vec3>& bodyCoords,
                                                 const Vec3& inclineNormal) {
   RampState st;
-  std::vector<Vec3> v;
-  Vec3 omega = Vec3::Zero();
-  for (const auto& a : s.atoms) {
-    if (a.type != 1) continue;
-    st.centres.push_back(a.x);
-    st.radii.push_back(a.radius);
-    v.push_back(a.v);
-    omega = a.omega;
-  }
-  if (st.centres.size() != bodyCoords.size())
-    return std::unexpected(fmt::format("LIGGGHTS dump at step {}: {} seed spheres, expected {} (spheres that leave the "
-                                       "domain, i.e. roll off the end or the sides of the floor quad, are lost)",
-                                       s.step, st.centres.size(), bodyCoords.size()));
-  st.fit = fitRigid(bodyCoords, st.centres, v);
-  if (st.fit.residual > 1e-6)
-    return std::unexpected(fmt::format("LIGGGHTS dump at step {}: the seed's spheres do not fit the template "
-                                       "(RMS misfit {:.3g} m): atom order differs from the template's",
-                                       s.step, st.fit.residual));
-  if (st.centres.size() == 1) st.fit.angularVelocity = omega;  // a lone sphere: its own spin (dumped)
+  auto seed = seedSnapshot(s, bodyCoords, "roll off the end or the sides of the floor quad");
+  if (!seed) return std::unexpected(seed.error());
+  st.centres = std::move(seed->centres);
+  st.radii = std::move(seed->radii);
+  st.fit = seed->fit;
   // Contact as our engine's planes see it: an element sphere overlaps the incline plane through
   // the foot, or the floor plane z = 0 (the quads cover every place the seed can touch them).
   for (std::size_t i = 0; i < st.centres.size(); ++i) {

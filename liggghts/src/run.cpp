@@ -273,4 +273,29 @@ RigidFit fitRigid(const std::vector<Vec3>& body, const std::vector<Vec3>& x, con
   return fit;
 }
 
+std::expected<SeedSnapshot, std::string> seedSnapshot(const DumpSnapshot& s, const std::vector<Vec3>& bodyCoords,
+                                                      const std::string& lostWhere) {
+  SeedSnapshot st;
+  std::vector<Vec3> v;
+  Vec3 omega = Vec3::Zero();
+  for (const auto& a : s.atoms) {
+    if (a.type != 1) continue;
+    st.centres.push_back(a.x);
+    st.radii.push_back(a.radius);
+    v.push_back(a.v);
+    omega = a.omega;
+  }
+  if (st.centres.size() != bodyCoords.size())
+    return std::unexpected(fmt::format("LIGGGHTS dump at step {}: {} seed spheres, expected {} (spheres that leave the "
+                                       "domain, i.e. {}, are lost)",
+                                       s.step, st.centres.size(), bodyCoords.size(), lostWhere));
+  st.fit = fitRigid(bodyCoords, st.centres, v);
+  if (st.fit.residual > 1e-6)
+    return std::unexpected(fmt::format("LIGGGHTS dump at step {}: the seed's spheres do not fit the template "
+                                       "(RMS misfit {:.3g} m): atom order differs from the template's",
+                                       s.step, st.fit.residual));
+  if (st.centres.size() == 1) st.fit.angularVelocity = omega;  // a lone sphere: its own spin (dumped)
+  return st;
+}
+
 }  // namespace dem::liggghts

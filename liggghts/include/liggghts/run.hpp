@@ -73,4 +73,16 @@ struct RigidFit {
 };
 RigidFit fitRigid(const std::vector<Vec3>& body, const std::vector<Vec3>& x, const std::vector<Vec3>& v);
 
+/// The one seed (atom type 1) of a dump snapshot: its element spheres in atom order and the
+/// rigid fit of the template's body coordinates to them (a lone sphere keeps its dumped spin).
+struct SeedSnapshot {
+  std::vector<Vec3> centres;
+  std::vector<double> radii;
+  RigidFit fit;
+};
+/// Errors when spheres are missing (`lostWhere` says where they leave the domain) or do not fit
+/// the template (atom order differs from it).
+std::expected<SeedSnapshot, std::string> seedSnapshot(const DumpSnapshot& s, const std::vector<Vec3>& bodyCoords,
+                                                      const std::string& lostWhere);
+
 }  // namespace dem::liggghts
