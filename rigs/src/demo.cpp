@@ -122,18 +122,12 @@ class DemoComposer final : public FilmDirector {
       const double s = mHeight / 720.0;
       ov.text({0.5 * mWidth, 0.22 * mHeight}, "The result", {.size = 44 * s, .color = cWhite, .bold = true, .anchor = media::Anchor::Centre});
       std::string unit = r.unit == "1" ? "" : " " + r.unit;
-      // A rig that reads at one of several conditions (the shear box's report load) says which.
-      if (const auto at = r.extra.find("report_load_kPa"); at != r.extra.end())
-        unit += fmt::format(" (normal load {:.4g} kPa)", at->get<double>());
       std::vector<std::string> lines = {
           fmt::format("instrument: {} = {:.4g}{}", r.quantity, r.instrument.mean(), unit),
           fmt::format("truth (engine state): {:.4g}{}", r.truth.mean(), unit),
       };
       if (!mClosing.empty()) lines.push_back(mClosing);
-      if (const auto mc = r.extra.find("mohr_coulomb"); mc != r.extra.end() && mc->contains("cohesion_kPa"))
-        lines.push_back(fmt::format("tau = c + sigma tan(phi): c = {:.3g} kPa, phi = {:.3g} deg ({} loads)",
-                                    (*mc)["cohesion_kPa"].get<double>(), (*mc)["friction_angle_deg"].get<double>(),
-                                    (*mc)["points"].get<int>()));
+      lines.insert(lines.end(), r.readingNotes.begin(), r.readingNotes.end());
       double y = 0.38 * mHeight;
       for (const auto& l : lines) {
         ov.text({0.5 * mWidth, y}, l, {.size = 30 * s, .color = cWhite, .anchor = media::Anchor::Centre});

@@ -609,6 +609,10 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
   result.extra["per_load"] = perLoad;
   result.extra["runs"] = perRun;
   result.extra["report_load_kPa"] = reportLoad;
+  result.readingNotes.push_back(fmt::format("the maximum shear strength is read at the normal load {:.4g} kPa", reportLoad));
+  if (fit)
+    result.readingNotes.push_back(fmt::format("tau = c + sigma tan(phi): c = {:.3g} kPa, phi = {:.3g} deg ({} loads)",
+                                              fit->cohesion, fit->frictionAngleDeg, fit->points));
   result.extra["time_step_s"] = *dt;
   result.extra["sample"] = {{"diameter_mm", 2e3 * su.radius}, {"height_mm", 1e3 * su.height},
                             {"area_mm2", std::numbers::pi * su.radius * su.radius * 1e6},

@@ -45,6 +45,8 @@ struct RigResult {
   std::string engine = "seedlab";
   nlohmann::json extra = nlohmann::json::object();  ///< rig-specific details (per replicate data ...)
   std::vector<std::string> files;  ///< files written into RunContext::outDir (relative names)
+  /// How the number came out beyond quantity = value, one line each (the demo's result card).
+  std::vector<std::string> readingNotes;
   nlohmann::json toJson(const ParamSet& params) const;
 };
 
