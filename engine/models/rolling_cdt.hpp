@@ -17,9 +17,10 @@ struct CdtRolling {
   static constexpr double cOmegaEpsilon = 1e-12;  ///< |omega| below this: no torque (unit: rad/s)
 
   /// tau = -mu_r Fn R omega_hat, capped so that |tau| dt <= I |omega| when inertia > 0 (anti-chatter).
-  /// omegaMag/omegaInv: |omega| and 1/|omega| if precomputed (omegaMag < 0: compute here).
+  /// omegaMag/omegaInv: |omega| and 1/|omega| if precomputed (omegaMag < 0: compute here);
+  /// invDt: 1/dt if known (0: divide by dt here).
   static Vec3 torque(double muR, double fn, double lever, const Vec3& omega, double omegaMag, double inertia, double dt, bool cap,
-                     double omegaInv = 0.0) {
+                     double omegaInv = 0.0, double invDt = 0.0) {
     double w = omegaMag, inv = omegaInv;
     if (w < 0.0) {
       w = omega.norm();
@@ -27,14 +28,14 @@ struct CdtRolling {
     }
     if (w < cOmegaEpsilon || lever <= 0.0) return Vec3::Zero();
     double mag = muR * std::abs(fn) * lever;
-    if (cap && inertia > 0.0) mag = std::min(mag, inertia * w / dt);
+    if (cap && inertia > 0.0) mag = std::min(mag, invDt > 0.0 ? inertia * w * invDt : inertia * w / dt);
     return omega * (-mag * inv);
   }
 
   [[gnu::always_inline]] static inline void apply(const PairParams& p, const ContactInput& in, ContactHistory&, ContactOutput& out) {
     // F_n = elastic normal force as in the EDEM example code (physics.md 1.4).
-    out.torqueI = torque(p.muR, out.fnLimit, in.leverI, in.omegaI, in.omegaMagI, in.inertiaI, in.dt, p.torqueCap, in.omegaInvI);
-    out.torqueJ = torque(p.muR, out.fnLimit, in.leverJ, in.omegaJ, in.omegaMagJ, in.inertiaJ, in.dt, p.torqueCap, in.omegaInvJ);
+    out.torqueI = torque(p.muR, out.fnLimit, in.leverI, in.omegaI, in.omegaMagI, in.inertiaI, in.dt, p.torqueCap, in.omegaInvI, in.invDt);
+    out.torqueJ = torque(p.muR, out.fnLimit, in.leverJ, in.omegaJ, in.omegaMagJ, in.inertiaJ, in.dt, p.torqueCap, in.omegaInvJ, in.invDt);
   }
 };
 

@@ -9,10 +9,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <unordered_map>
 
 #include "merged_contacts.hpp"
 #include "models/contact_law.hpp"
+#include "models/hertz_batch.hpp"
 #include "world_impl.hpp"
 
 namespace dem {
@@ -29,7 +31,7 @@ struct PairResult {
 };
 
 /// Sphere-sphere contact k. Returns false when not touching (history cleared).
-[[gnu::always_inline]] inline bool spherePair(const WorldImpl& w, std::size_t i, std::size_t j, ContactHistory& h, double dt, PairResult& r,
+[[gnu::always_inline]] inline bool spherePair(const WorldImpl& w, std::size_t i, std::size_t j, ContactHistory& h, double dt, double invDt, PairResult& r,
                        ContactEvent* ev, double forceScale = 1.0, double dampMassScale = 1.0) {
   const SphereStore& s = w.spheres;
   const Vec3 d = s.position[i] - s.position[j];
@@ -47,7 +49,7 @@ struct PairResult {
   }
   const double dist = std::sqrt(r2);
   ContactInput in;
-  in.n = dist > 0.0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ());
+  in.n = dist > 0.0 ? Vec3(d * (1.0 / dist)) : Vec3(Vec3::UnitZ());
   in.delta = rsum - dist;
   in.rStar = ri * rj / rsum;
   if (jkr && !models::jkrInteraction(p, in.rStar, in.delta, h)) {
@@ -60,9 +62,13 @@ struct PairResult {
   in.omegaJ = s.omega[j];
   in.vRel = (s.velocity[i] + in.omegaI.cross(rci)) - (s.velocity[j] + in.omegaJ.cross(rcj));
   const double invM = s.invMass[i] + s.invMass[j];
-  if (!(invM > 0.0)) return false;  // two frozen bodies
+  if (!(invM > 0.0)) {  // two frozen bodies
+    h.active = 0;
+    return false;
+  }
   in.mStar = 1.0 / invM;
   in.dt = dt;
+  in.invDt = invDt;
   in.forceScale = forceScale;
   in.dampMassScale = dampMassScale;
   if (p.law == models::LawId::HertzCdt || p.law == models::LawId::HertzJkrCdt) {
@@ -158,6 +164,7 @@ inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallH
     in.rStar = R;
     in.mStar = 1.0 / s.invMass[si];
     in.dt = dt;
+    in.invDt = 1.0 / dt;
     const double lever2 = (s.comOffset[si] + rci).squaredNorm();
     in.leverI = std::sqrt(lever2);
     in.leverJ = 0.0;
@@ -265,6 +272,107 @@ void computeMultiContactWeights(WorldImpl& w) {
   }
 }
 
+/// What pairRange() needs besides the world.
+struct PairRangeSettings {
+  double dt = 0.0, invDt = 0.0;
+  bool weighted = false;  ///< multi-contact weights (computeMultiContactWeights) apply
+  bool merge = false;     ///< MultiContact::Merge: merged body pairs are computed elsewhere
+};
+
+/// Pairs [k0, k1) of the pair list: force on i and the torques of pair k into f/ti/tj[k - k0],
+/// act[k - k0] = 1 if it is an active contact, its event into ev[k - k0] (if ev). Touching pairs of
+/// a batchable law go through the batch kernel, the others through spherePair(). Returns the
+/// number of active contacts.
+std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Vec3* f, Vec3* ti,
+                      Vec3* tj, std::uint8_t* act, ContactEvent* ev) {
+  const SphereStore& s = w.spheres;
+  models::HertzBatch b;
+  models::HertzBatchData bd;
+  bd.position = s.position.data()->data();
+  bd.velocity = s.velocity.data()->data();
+  bd.omega = s.omega.data()->data();
+  bd.comOffset = s.comOffset.data()->data();
+  bd.radius = s.radius.data();
+  bd.omegaMag = s.omegaMag.data();
+  bd.omegaInv = s.omegaInv.data();
+  bd.invMass = s.invMass.data();
+  bd.inertia = s.inertia.data();
+  bd.params = &w.table.columns;
+  static_assert(sizeof(ContactHistory) % sizeof(double) == 0 && offsetof(ContactHistory, xi) == 0);
+  bd.spring = w.history.data()->xi.data();
+  bd.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+  int lanes = 0;
+  std::size_t active = 0;
+  auto flush = [&] {
+    models::evaluateHertzBatch(b, lanes, bd, rs.dt);
+    for (int l = 0; l < lanes; ++l) {
+      ContactHistory& h = w.history[static_cast<std::size_t>(b.k[l])];
+      h.xi = Vec3(b.xix[l], b.xiy[l], b.xiz[l]);
+      h.active = 1;
+      const auto o = static_cast<std::size_t>(b.o[l]);
+      f[o] = Vec3(b.fx[l], b.fy[l], b.fz[l]);
+      ti[o] = Vec3(b.tix[l], b.tiy[l], b.tiz[l]);
+      tj[o] = Vec3(b.tjx[l], b.tjy[l], b.tjz[l]);
+    }
+    if (ev) {
+      for (int l = 0; l < lanes; ++l) {
+        const auto i = static_cast<std::size_t>(b.i[l]), j = static_cast<std::size_t>(b.j[l]);
+        ContactEvent& e = ev[b.o[l]];
+        const Vec3 n(b.nx[l], b.ny[l], b.nz[l]);
+        e.sphereA = static_cast<SphereIndex>(i);
+        e.sphereB = static_cast<SphereIndex>(j);
+        e.bodyA = s.body[i];
+        e.bodyB = s.body[j];
+        e.point = s.position[i] + (-b.ai[l] * n);
+        e.normal = n;
+        e.overlap = b.delta[l];
+        e.normalForce = b.fn[l];
+        e.tangentialForce = Vec3(b.ftx[l], b.fty[l], b.ftz[l]);
+      }
+    }
+    active += static_cast<std::size_t>(lanes);
+    lanes = 0;
+  };
+  for (std::size_t k = k0; k < k1; ++k) {
+    const std::size_t o = k - k0;
+    act[o] = 0;
+    const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
+    if (rs.merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
+    const models::PairParams& p = w.table.at(s.material[i], s.material[j]);
+    if (!rs.weighted && models::batchable(p)) {
+      const Vec3 d = s.position[i] - s.position[j];
+      const double rsum = s.radius[i] + s.radius[j];
+      const double r2 = d.squaredNorm();
+      ContactHistory& h = w.history[k];
+      if (r2 >= rsum * rsum) {
+        if (h.active || h.touched) h.clear();
+        continue;
+      }
+      if (r2 > 0.0 && s.invMass[i] + s.invMass[j] > 0.0) {
+        act[o] = 1;
+        b.i[lanes] = static_cast<std::int32_t>(i);
+        b.j[lanes] = static_cast<std::int32_t>(j);
+        b.k[lanes] = static_cast<std::int32_t>(k);
+        b.o[lanes] = static_cast<std::int32_t>(o);
+        b.p[lanes] = static_cast<std::int32_t>(static_cast<std::size_t>(s.material[i]) * w.table.count +
+                                              static_cast<std::size_t>(s.material[j]));
+        if (++lanes == models::HertzBatch::cLanes) flush();
+        continue;
+      }
+    }
+    PairResult r;
+    const double sc = rs.weighted ? w.pairScale[k] : 1.0, dsc = rs.weighted ? w.pairDampScale[k] : 1.0;
+    if (!spherePair(w, i, j, w.history[k], rs.dt, rs.invDt, r, ev ? &ev[o] : nullptr, sc, dsc)) continue;
+    act[o] = 1;
+    ++active;
+    f[o] = r.force;
+    ti[o] = r.torqueI;
+    tj[o] = r.torqueJ;
+  }
+  if (lanes > 0) flush();
+  return active;
+}
+
 }  // namespace
 
 void computeContactForces(WorldImpl& w) {
@@ -273,121 +381,115 @@ void computeContactForces(WorldImpl& w) {
   const std::size_t np = w.pairs.size();
   const std::size_t nwp = w.wallPairs.size();
   const double dt = w.settings.timeStep;
+  const double invDt = 1.0 / dt;
   const int nt = std::max(1, w.settings.threads);
   const bool record = w.settings.recordContacts;
-  const bool gather = nt > 1 || record;
   if (record) w.events.clear();
   std::size_t active = 0;
   const bool merge = w.settings.multiContact == MultiContact::Merge;
   const bool weighted = w.settings.multiContact != MultiContact::None && !merge;
   if (weighted) computeMultiContactWeights(w);
-  auto ps = [&](std::size_t k) { return weighted ? w.pairScale[k] : 1.0; };
-  auto pd = [&](std::size_t k) { return weighted ? w.pairDampScale[k] : 1.0; };
   auto ws = [&](std::size_t e) { return weighted ? &w.wallScale[e * cMaxWallFeatures] : nullptr; };
   auto wdp = [&](std::size_t e) { return weighted ? &w.wallDampScale[e * cMaxWallFeatures] : nullptr; };
+  const PairRangeSettings rs{dt, invDt, weighted, merge};
 
-  if (!gather) {
+  // Sphere-sphere pairs. One thread: windows of pairs scattered onto the spheres in pair order.
+  // Several: every pair's result stored, then gathered per sphere in the same order, so the sums
+  // (and the bits) do not depend on the thread count.
+  std::vector<ContactEvent> pairEvents;
+  if (record) pairEvents.resize(np);
+  PairForces& pf = w.pairForces;
+  if (nt == 1) {
     for (std::size_t k = 0; k < ns; ++k) {
       s.force[k].setZero();
       s.torque[k].setZero();
     }
-    PairResult r;
-    for (std::size_t k = 0; k < np; ++k) {
-      const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
-      if (merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
-      if (!spherePair(w, i, j, w.history[k], dt, r, nullptr, ps(k), pd(k))) continue;
-      ++active;
-      s.force[i] += r.force;
-      s.torque[i] += r.torqueI;
-      s.force[j] -= r.force;
-      s.torque[j] += r.torqueJ;
-    }
-    for (std::size_t e = 0; e < nwp; ++e) {
-      WallResult r2;
-      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) {
-        w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
-        continue;
+    constexpr std::size_t cWindow = 256;
+    Vec3 f[cWindow], ti[cWindow], tj[cWindow];
+    std::uint8_t act[cWindow];
+    for (std::size_t k0 = 0; k0 < np; k0 += cWindow) {
+      const std::size_t k1 = std::min(np, k0 + cWindow);
+      active += pairRange(w, rs, k0, k1, f, ti, tj, act, record ? &pairEvents[k0] : nullptr);
+      for (std::size_t k = k0; k < k1; ++k) {
+        if (!act[k - k0]) continue;
+        const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
+        s.force[i] += f[k - k0];
+        s.torque[i] += ti[k - k0];
+        s.force[j] -= f[k - k0];
+        s.torque[j] += tj[k - k0];
       }
-      sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
-                 w.wallHistory[e], dt, r2, nullptr, ws(e), wdp(e));
-      const auto si = static_cast<std::size_t>(w.wallPairs.sphere[e]);
-      w.wallForces.force[e] = r2.force;
-      w.wallForces.torque[e] = r2.torque;
-      w.wallForces.wallTorque[e] = r2.wallTorque;
-      if (r2.contacts == 0) continue;
-      active += static_cast<std::size_t>(r2.contacts);
-      s.force[si] += r2.force;
-      s.torque[si] += r2.torque;
     }
   } else {
-    PairForces& pf = w.pairForces;
     pf.force.resize(np);
     pf.torqueI.resize(np);
     pf.torqueJ.resize(np);
-    std::vector<ContactEvent> pairEvents;
-    if (record) pairEvents.resize(np);
+    pf.active.resize(np);
+    constexpr std::size_t cChunk = 1024;
+    const auto chunks = static_cast<std::int64_t>((np + cChunk - 1) / cChunk);
 #pragma omp parallel for schedule(static) num_threads(nt) reduction(+ : active)
-    for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(np); ++kk) {
-      const auto k = static_cast<std::size_t>(kk);
-      PairResult r;
-      if (merge && mergesPair(w, static_cast<std::size_t>(w.pairs.first[k]), static_cast<std::size_t>(w.pairs.second[k]))) continue;
-      if (spherePair(w, static_cast<std::size_t>(w.pairs.first[k]), static_cast<std::size_t>(w.pairs.second[k]), w.history[k], dt, r,
-                     record ? &pairEvents[k] : nullptr, ps(k), pd(k))) {
-        pf.force[k] = r.force;
-        pf.torqueI[k] = r.torqueI;
-        pf.torqueJ[k] = r.torqueJ;
-        ++active;
-      }
+    for (std::int64_t c = 0; c < chunks; ++c) {
+      const std::size_t k0 = static_cast<std::size_t>(c) * cChunk, k1 = std::min(np, k0 + cChunk);
+      active += pairRange(w, rs, k0, k1, &pf.force[k0], &pf.torqueI[k0], &pf.torqueJ[k0], &pf.active[k0],
+                          record ? &pairEvents[k0] : nullptr);
     }
-    std::vector<std::vector<ContactEvent>> wallEvents;
-    if (record) wallEvents.resize(nwp);
-    std::vector<int> wallCount(nwp, 0);
-#pragma omp parallel for schedule(static) num_threads(nt)
-    for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
-      const auto e = static_cast<std::size_t>(ee);
-      WallResult r2;
-      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) {
-        w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
-        continue;  // wallCount[e] stays 0
-      }
-      sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
-                 w.wallHistory[e], dt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
-      w.wallForces.force[e] = r2.force;
-      w.wallForces.torque[e] = r2.torque;
-      w.wallForces.wallTorque[e] = r2.wallTorque;
-      wallCount[e] = r2.contacts;
+  }
+
+  // Sphere-wall entries.
+  std::vector<std::vector<ContactEvent>> wallEvents;
+  if (record) wallEvents.resize(nwp);
+  std::vector<int> wallCount(nwp, 0);
+#pragma omp parallel for schedule(static) num_threads(nt) if (nwp > 4096)
+  for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
+    const auto e = static_cast<std::size_t>(ee);
+    WallResult r2;
+    if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) {
+      w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
+      continue;  // wallCount[e] stays 0
     }
-    for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
-    const PairList& pl = w.pairs;
-#pragma omp parallel for schedule(static) num_threads(nt)
-    for (std::int64_t ss = 0; ss < static_cast<std::int64_t>(ns); ++ss) {
-      const auto si = static_cast<std::size_t>(ss);
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
+               w.wallHistory[e], dt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
+    w.wallForces.force[e] = r2.force;
+    w.wallForces.torque[e] = r2.torque;
+    w.wallForces.wallTorque[e] = r2.wallTorque;
+    wallCount[e] = r2.contacts;
+  }
+  for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
+
+  const PairList& pl = w.pairs;
+  const bool gather = nt > 1;
+#pragma omp parallel for schedule(static) num_threads(nt) if (gather)
+  for (std::int64_t ss = 0; ss < static_cast<std::int64_t>(ns); ++ss) {
+    const auto si = static_cast<std::size_t>(ss);
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    if (gather) {
       // Same order as the serial scatter: pairs with si as j come from earlier rows.
       for (auto c = pl.colStart[si]; c < pl.colStart[si + 1]; ++c) {
         const auto k = static_cast<std::size_t>(pl.colPair[static_cast<std::size_t>(c)]);
-        if (!w.history[k].active) continue;
+        if (!pf.active[k]) continue;
         f -= pf.force[k];
         t += pf.torqueJ[k];
       }
       for (auto k = static_cast<std::size_t>(pl.rowStart[si]); k < static_cast<std::size_t>(pl.rowStart[si + 1]); ++k) {
-        if (!w.history[k].active) continue;
+        if (!pf.active[k]) continue;
         f += pf.force[k];
         t += pf.torqueI[k];
       }
-      for (auto e = static_cast<std::size_t>(w.wallPairs.rowStart[si]); e < static_cast<std::size_t>(w.wallPairs.rowStart[si + 1]); ++e) {
-        if (wallCount[e] == 0) continue;
-        f += w.wallForces.force[e];
-        t += w.wallForces.torque[e];
-      }
-      s.force[si] = f;
-      s.torque[si] = t;
+    } else {
+      f = s.force[si];
+      t = s.torque[si];
     }
-    if (record) {
-      for (std::size_t k = 0; k < np; ++k)
-        if (w.history[k].active) w.events.push_back(pairEvents[k]);
-      for (auto& v : wallEvents) w.events.insert(w.events.end(), v.begin(), v.end());
+    for (auto e = static_cast<std::size_t>(w.wallPairs.rowStart[si]); e < static_cast<std::size_t>(w.wallPairs.rowStart[si + 1]); ++e) {
+      if (wallCount[e] == 0) continue;
+      f += w.wallForces.force[e];
+      t += w.wallForces.torque[e];
     }
+    s.force[si] = f;
+    s.torque[si] = t;
+  }
+  if (record) {
+    for (std::size_t k = 0; k < np; ++k)
+      if (w.history[k].active) w.events.push_back(pairEvents[k]);
+    for (auto& v : wallEvents) w.events.insert(w.events.end(), v.begin(), v.end());
   }
   w.activeContacts = active;
 

@@ -8,6 +8,7 @@
 #include "dem/world.hpp"
 #include "merged_contacts.hpp"
 #include "models/contact_types.hpp"
+#include "models/hertz_batch.hpp"
 #include "particle_store.hpp"
 #include "walls.hpp"
 
@@ -17,6 +18,7 @@ namespace dem {
 struct PairTable {
   std::size_t count = 0;
   std::vector<models::PairParams> params;
+  models::HertzParamColumns columns;  ///< params as columns for the batch kernel
   const models::PairParams& at(MaterialId a, MaterialId b) const {
     return params[static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b)];
   }
@@ -27,6 +29,7 @@ struct PairForces {
   std::vector<Vec3> force;     ///< on sphere i (unit: N)
   std::vector<Vec3> torqueI;   ///< about centre of i (unit: N m)
   std::vector<Vec3> torqueJ;   ///< about centre of j (unit: N m)
+  std::vector<std::uint8_t> active;  ///< 1 = pair k is an active contact this step
 };
 
 /// Per wall-entry outputs.

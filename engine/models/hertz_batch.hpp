@@ -1,0 +1,70 @@
+#pragma once
+/// Batched Hertz-Mindlin kernel: the law LawHertzCdt / LawHertzNoRolling of contact_law.hpp
+/// (Hertz normal with EDEM damping, Mindlin spring with the Coulomb limit of variant A or B,
+/// EDEM type A rolling torque) evaluated for a batch of sphere-sphere contacts at once, one
+/// contact per SIMD lane (struct-of-arrays lanes, branch-free selects; LAMMPS's OPT/INTEL
+/// packages take the same route). The scalar sub-models stay the reference: the batch computes
+/// the same formulas in the same order, and tests/engine/hertz_batch_test.cpp checks it against
+/// models::evaluateContact for every switch the batch accepts.
+///
+/// Contacts the batch does not take (JKR, type C rolling, Coulomb variant C, multi-contact
+/// weights, two frozen bodies, coincident centres) go through the scalar path.
+#include <cstdint>
+#include <vector>
+
+#include "models/contact_types.hpp"
+
+namespace dem::models {
+
+/// Whether the batch kernel evaluates pairs of this law (everything else: evaluateContact).
+inline bool batchable(const PairParams& p) {
+  return (p.law == LawId::HertzCdt || p.law == LawId::HertzNoRolling) && p.coulomb != Coulomb::IncludeDamping;
+}
+
+/// The batchable laws' parameters of every material pair, as number columns (index = the pair
+/// table's a * count + b).
+struct HertzParamColumns {
+  std::vector<double> eStar, gStar, dampFactor, tangentialDampRatio, mu;
+  std::vector<double> muR;          ///< 0 for HertzNoRolling
+  std::vector<double> totalNormal;  ///< 1 = Coulomb variant B (|F_n| with damping), 0 = A
+  std::vector<double> clip, rescale, torqueCap;  ///< 1 = on
+  void build(const std::vector<PairParams>& params);
+};
+
+/// Where the batch reads its spheres and writes its results (raw columns: Vec3 arrays are three
+/// doubles per entry).
+struct HertzBatchData {
+  const double* position = nullptr;   ///< sphere centres, stride 3 (unit: m)
+  const double* velocity = nullptr;   ///< stride 3 (unit: m/s)
+  const double* omega = nullptr;      ///< angular velocity of the owning body, stride 3 (unit: rad/s)
+  const double* comOffset = nullptr;  ///< centre - body centre of mass, stride 3 (unit: m)
+  const double* radius = nullptr;
+  const double* omegaMag = nullptr;   ///< |omega|
+  const double* omegaInv = nullptr;   ///< 1/|omega|, 0 below 1e-12 rad/s
+  const double* invMass = nullptr;    ///< 1 / body mass, 0 = frozen (never both of a pair)
+  const double* inertia = nullptr;    ///< scalar moment for the type A cap (0 = none)
+  const HertzParamColumns* params = nullptr;
+  const double* spring = nullptr;     ///< ContactHistory array as doubles: xi of contact k at k * springStride
+  int springStride = 0;
+};
+
+/// One batch of touching sphere pairs: lane l = spheres i[l], j[l] (x_i != x_j), contact history
+/// k[l], parameter column p[l] (o[l]: the caller's output slot). evaluateHertzBatch() gathers its
+/// inputs through HertzBatchData and writes every result into the lanes (contiguous stores; the
+/// caller scatters them: AVX2 has gathers but no scatters).
+struct HertzBatch {
+  static constexpr int cLanes = 32;
+  alignas(64) std::int32_t i[cLanes], j[cLanes], k[cLanes], o[cLanes], p[cLanes];
+  alignas(64) double xix[cLanes], xiy[cLanes], xiz[cLanes];  ///< the updated spring (unit: m)
+  alignas(64) double fx[cLanes], fy[cLanes], fz[cLanes];     ///< force on i (unit: N)
+  alignas(64) double tix[cLanes], tiy[cLanes], tiz[cLanes];  ///< torque about the centre of i (unit: N m)
+  alignas(64) double tjx[cLanes], tjy[cLanes], tjz[cLanes];  ///< torque about the centre of j (unit: N m)
+  // What a contact event needs.
+  alignas(64) double nx[cLanes], ny[cLanes], nz[cLanes], delta[cLanes], ai[cLanes], fn[cLanes];
+  alignas(64) double ftx[cLanes], fty[cLanes], ftz[cLanes];
+};
+
+/// Evaluates lanes [0, n) (n <= cLanes) with time step dt (unit: s).
+void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt);
+
+}  // namespace dem::models

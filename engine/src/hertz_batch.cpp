@@ -1,0 +1,158 @@
+// The batched Hertz-Mindlin kernel (models/hertz_batch.hpp). One loop over the lanes, written so
+// that the compiler vectorises it (#pragma omp simd; every branch of the scalar sub-models is a
+// select here; sphere data are gathered by index inside the loop). Compiled for AVX-512, AVX2 and the x86-64 baseline, picked at load time
+// (target_clones): the same lane arithmetic (IEEE +, *, /, sqrt, no contraction into FMA) on
+// every clone, so a run's bits do not depend on the clone or on a contact's lane.
+#include <algorithm>
+#include <cmath>
+
+#include "models/hertz_batch.hpp"
+#include "models/rolling_cdt.hpp"
+
+namespace dem::models {
+
+void HertzParamColumns::build(const std::vector<PairParams>& params) {
+  for (auto* c : {&eStar, &gStar, &dampFactor, &tangentialDampRatio, &mu, &muR, &totalNormal, &clip, &rescale, &torqueCap})
+    c->clear();
+  for (const PairParams& q : params) {
+    eStar.push_back(q.eStar);
+    gStar.push_back(q.gStar);
+    dampFactor.push_back(q.dampFactor);
+    tangentialDampRatio.push_back(q.tangentialDampRatio);
+    mu.push_back(q.mu);
+    muR.push_back(q.law == LawId::HertzCdt ? q.muR : 0.0);
+    totalNormal.push_back(q.coulomb == Coulomb::TotalNormal ? 1.0 : 0.0);
+    clip.push_back(q.clip ? 1.0 : 0.0);
+    rescale.push_back(q.rescale ? 1.0 : 0.0);
+    torqueCap.push_back(q.torqueCap ? 1.0 : 0.0);
+  }
+}
+
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
+  const double invDt = 1.0 / dt;
+  constexpr double eps = CdtRolling::cOmegaEpsilon;
+  const HertzParamColumns& pc = *d.params;
+  const double *eStarC = pc.eStar.data(), *gStarC = pc.gStar.data(), *dampC = pc.dampFactor.data();
+  const double *tdrC = pc.tangentialDampRatio.data(), *muC = pc.mu.data(), *muRC = pc.muR.data();
+  const double *totalC = pc.totalNormal.data(), *clipC = pc.clip.data(), *rescaleC = pc.rescale.data();
+  const double* capC = pc.torqueCap.data();
+  const double *X = d.position, *V = d.velocity, *W = d.omega, *O = d.comOffset;
+  const double* S = d.spring;
+  const int ss = d.springStride;
+#pragma omp simd
+  for (int l = 0; l < n; ++l) {
+    const int i3 = 3 * b.i[l], j3 = 3 * b.j[l], i = b.i[l], j = b.j[l], q = b.p[l], s0 = ss * b.k[l];
+    // Geometry (physics.md 0): unit normal j -> i, overlap, effective radius, contact arms.
+    const double dx = X[i3] - X[j3], dy = X[i3 + 1] - X[j3 + 1], dz = X[i3 + 2] - X[j3 + 2];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double dist = std::sqrt(r2);
+    const double inv = 1.0 / dist;
+    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+    const double ri = d.radius[i], rj = d.radius[j];
+    const double rsum = ri + rj;
+    const double delta = rsum - dist;
+    const double rStar = ri * rj / rsum;
+    const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+    const double rcix = -ai * nx, rciy = -ai * ny, rciz = -ai * nz;
+    const double rcjx = aj * nx, rcjy = aj * ny, rcjz = aj * nz;
+    // Relative velocity of the contact points, i minus j.
+    const double wix = W[i3], wiy = W[i3 + 1], wiz = W[i3 + 2], wjx = W[j3], wjy = W[j3 + 1], wjz = W[j3 + 2];
+    const double vcix = V[i3] + (wiy * rciz - wiz * rciy);
+    const double vciy = V[i3 + 1] + (wiz * rcix - wix * rciz);
+    const double vciz = V[i3 + 2] + (wix * rciy - wiy * rcix);
+    const double vcjx = V[j3] + (wjy * rcjz - wjz * rcjy);
+    const double vcjy = V[j3 + 1] + (wjz * rcjx - wjx * rcjz);
+    const double vcjz = V[j3 + 2] + (wjx * rcjy - wjy * rcjx);
+    const double vrx = vcix - vcjx, vry = vciy - vcjy, vrz = vciz - vcjz;
+    const double mStar = 1.0 / (d.invMass[i] + d.invMass[j]);
+    const double vn = vrx * nx + vry * ny + vrz * nz;
+    const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+
+    // Hertz normal with EDEM damping (normal_hertz.hpp).
+    const double dd = std::max(delta, 0.0);
+    const double sqrtRd = std::sqrt(rStar * dd);
+    const double fnEl = (4.0 / 3.0) * eStarC[q] * sqrtRd * dd;
+    const double sn = 2.0 * eStarC[q] * sqrtRd;
+    const double cn = dampC[q] * std::sqrt(sn * mStar);
+    const double fnRaw = fnEl - cn * vn;
+    const double fn = clipC[q] != 0.0 ? std::max(fnRaw, 0.0) : fnRaw;
+    const double st = 8.0 * gStarC[q] * sqrtRd;
+
+    // Mindlin spring (tangential_mindlin.hpp): project onto the tangent plane, rescale, add vt dt.
+    double xx = S[s0], xy = S[s0 + 1], xz = S[s0 + 2];
+    const double old2 = xx * xx + xy * xy + xz * xz;
+    const bool hasSpring = old2 != 0.0;
+    const double along = xx * nx + xy * ny + xz * nz;
+    const double px = xx - along * nx, py = xy - along * ny, pz = xz - along * nz;
+    const double old2s = hasSpring ? old2 : 1.0;
+    const double x = along * along / old2s;
+    const double new2 = px * px + py * py + pz * pz;
+    const double exact = new2 > 0.0 ? std::sqrt(old2s / (new2 > 0.0 ? new2 : 1.0)) : 1.0;
+    const double factor = rescaleC[q] == 0.0 ? 1.0 : (x < 1e-6 ? 1.0 + x * (0.5 + 0.375 * x) : exact);
+    xx = hasSpring ? px * factor : xx;
+    xy = hasSpring ? py * factor : xy;
+    xz = hasSpring ? pz * factor : xz;
+    xx += vtx * dt;
+    xy += vty * dt;
+    xz += vtz * dt;
+    // Coulomb limit, variant A (elastic F_n) or B (total F_n).
+    const double ct = cn * tdrC[q];
+    const double fsx = -st * xx, fsy = -st * xy, fsz = -st * xz;
+    const double limit = muC[q] * std::abs(totalC[q] != 0.0 ? fn : fnEl);
+    const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
+    const bool slide = fs2 > limit * limit;
+    const double scale = limit / std::sqrt(slide ? fs2 : 1.0);
+    const double ftx = slide ? fsx * scale : fsx - ct * vtx;
+    const double fty = slide ? fsy * scale : fsy - ct * vty;
+    const double ftz = slide ? fsz * scale : fsz - ct * vtz;
+    // Sliding: the spring is set back to the limit, xi = -F_t / S_t (a blend with the exact
+    // weights 0 and 1).
+    const double invSt = st > 0.0 ? 1.0 / st : 0.0;
+    const double wSlide = slide ? 1.0 : 0.0, wStick = 1.0 - wSlide;
+    b.xix[l] = wSlide * (-ftx * invSt) + wStick * xx;
+    b.xiy[l] = wSlide * (-fty * invSt) + wStick * xy;
+    b.xiz[l] = wSlide * (-ftz * invSt) + wStick * xz;
+
+    // Type A rolling torque on each body (rolling_cdt.hpp): lever = contact point to the body's
+    // centre of mass (a lone sphere's comOffset is zero); capped so that one step cannot reverse
+    // the spin.
+    const double lix = O[i3] + rcix, liy = O[i3 + 1] + rciy, liz = O[i3 + 2] + rciz;
+    const double ljx = O[j3] + rcjx, ljy = O[j3 + 1] + rcjy, ljz = O[j3 + 2] + rcjz;
+    const double leverI = std::sqrt(lix * lix + liy * liy + liz * liz);
+    const double leverJ = std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
+    const double muFn = muRC[q] * std::abs(fnEl);
+    const double wMagI = d.omegaMag[i], wMagJ = d.omegaMag[j], inI = d.inertia[i], inJ = d.inertia[j];
+    const double wInvI = d.omegaInv[i], wInvJ = d.omegaInv[j];  // loaded unconditionally: selects, not branches
+    double magI = muFn * leverI, magJ = muFn * leverJ;
+    magI = (capC[q] != 0.0 && inI > 0.0) ? std::min(magI, inI * wMagI * invDt) : magI;
+    magJ = (capC[q] != 0.0 && inJ > 0.0) ? std::min(magJ, inJ * wMagJ * invDt) : magJ;
+    const double kI = (wMagI < eps || leverI <= 0.0) ? 0.0 : -magI * wInvI;
+    const double kJ = (wMagJ < eps || leverJ <= 0.0) ? 0.0 : -magJ * wInvJ;
+
+    // Force on i and torques about the centres.
+    const double Fx = fn * nx + ftx, Fy = fn * ny + fty, Fz = fn * nz + ftz;
+    b.fx[l] = Fx;
+    b.fy[l] = Fy;
+    b.fz[l] = Fz;
+    b.tix[l] = (rciy * Fz - rciz * Fy) + wix * kI;
+    b.tiy[l] = (rciz * Fx - rcix * Fz) + wiy * kI;
+    b.tiz[l] = (rcix * Fy - rciy * Fx) + wiz * kI;
+    b.tjx[l] = (rcjz * Fy - rcjy * Fz) + wjx * kJ;
+    b.tjy[l] = (rcjx * Fz - rcjz * Fx) + wjy * kJ;
+    b.tjz[l] = (rcjy * Fx - rcjx * Fy) + wjz * kJ;
+    b.nx[l] = nx;
+    b.ny[l] = ny;
+    b.nz[l] = nz;
+    b.delta[l] = delta;
+    b.ai[l] = ai;
+    b.fn[l] = fn;
+    b.ftx[l] = ftx;
+    b.fty[l] = fty;
+    b.ftz[l] = ftz;
+  }
+}
+
+}  // namespace dem::models

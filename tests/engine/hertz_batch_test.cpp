@@ -1,0 +1,201 @@
+// The batched Hertz-Mindlin kernel against the scalar sub-models it specialises
+// (models::evaluateContact): random touching pairs of lone spheres and clump elements, sticking
+// and sliding, every switch the batch accepts. The scalar composition is the reference the
+// verification suite checks against closed forms; the batch must give the same forces, torques
+// and spring to rounding.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "models/contact_law.hpp"
+#include "models/hertz_batch.hpp"
+
+namespace {
+
+using dem::Vec3;
+using namespace dem::models;
+
+struct Sphere {
+  Vec3 x, v, w, off;
+  double r = 0.0, invMass = 0.0, inertia = 0.0;
+  bool simple = true;
+};
+
+double wMag(const Sphere& s) { return s.w.norm(); }
+double wInv(const Sphere& s) { return wMag(s) >= CdtRolling::cOmegaEpsilon ? 1.0 / wMag(s) : 0.0; }
+
+/// The scalar reference, with the inputs built as the engine's pair loop builds them (physics.md 0).
+ContactOutput reference(const PairParams& p, const Sphere& a, const Sphere& b, double dt, ContactHistory& h) {
+  const Vec3 d = a.x - b.x;
+  const double dist = d.norm();
+  ContactInput in;
+  in.n = d / dist;
+  in.delta = a.r + b.r - dist;
+  in.rStar = a.r * b.r / (a.r + b.r);
+  const double ai = a.r - 0.5 * in.delta, aj = b.r - 0.5 * in.delta;
+  const Vec3 rci = -ai * in.n, rcj = aj * in.n;
+  in.omegaI = a.w;
+  in.omegaJ = b.w;
+  in.vRel = (a.v + a.w.cross(rci)) - (b.v + b.w.cross(rcj));
+  in.mStar = 1.0 / (a.invMass + b.invMass);
+  in.dt = dt;
+  in.leverI = a.simple ? ai : (a.off + rci).norm();
+  in.leverJ = b.simple ? aj : (b.off + rcj).norm();
+  in.omegaMagI = wMag(a);
+  in.omegaMagJ = wMag(b);
+  in.omegaInvI = wInv(a);
+  in.omegaInvJ = wInv(b);
+  in.inertiaI = a.inertia;
+  in.inertiaJ = b.inertia;
+  ContactOutput out;
+  evaluateContact(p, in, h, out);
+  out.torqueI += rci.cross(out.fn * in.n + out.ft);
+  out.torqueJ += rcj.cross(-(out.fn * in.n + out.ft));
+  return out;
+}
+
+double relErr(const Vec3& got, const Vec3& want, double scale) { return (got - want).norm() / std::max(want.norm(), scale); }
+
+}  // namespace
+
+TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with type A rolling", "[kernel][batch]") {
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  const double dt = 2e-6;
+  // Parameter columns: the four switches of the batch in every combination, two rolling laws.
+  std::vector<PairParams> table;
+  for (int law = 0; law < 2; ++law)
+    for (int bits = 0; bits < 16; ++bits) {
+      PairParams p;
+      p.eStar = 3e7 * (1.0 + pos(rng));
+      p.gStar = 1e7 * (1.0 + pos(rng));
+      p.dampFactor = restitutionDampingFactor(0.2 + 0.7 * pos(rng));
+      p.tangentialDampRatio = std::sqrt(4.0 * p.gStar / p.eStar);
+      p.mu = 0.1 + 0.6 * pos(rng);
+      p.muR = 0.02 + 0.2 * pos(rng);
+      p.law = law == 0 ? LawId::HertzCdt : LawId::HertzNoRolling;
+      p.coulomb = (bits & 1) ? Coulomb::TotalNormal : Coulomb::ElasticOnly;
+      p.clip = (bits & 2) != 0;
+      p.rescale = (bits & 4) == 0;
+      p.torqueCap = (bits & 8) == 0;
+      REQUIRE(batchable(p));
+      table.push_back(p);
+    }
+  HertzParamColumns cols;
+  cols.build(table);
+
+  // 32 pairs (one full batch) per round, sphere 2l and 2l+1; springs from earlier steps.
+  constexpr int n = HertzBatch::cLanes;
+  int sliding = 0, capped = 0, frozen = 0, clumps = 0, checked = 0;
+  double worst = 0.0;
+  for (int round = 0; round < 40; ++round) {
+    std::vector<Sphere> sp(2 * n);
+    std::vector<ContactHistory> hist(n), histRef(n);
+    for (int l = 0; l < n; ++l) {
+      Sphere& a = sp[static_cast<std::size_t>(2 * l)];
+      Sphere& b = sp[static_cast<std::size_t>(2 * l + 1)];
+      a.r = 1e-3 * (1.0 + 3.0 * pos(rng));
+      b.r = 1e-3 * (1.0 + 3.0 * pos(rng));
+      const Vec3 dir = Vec3(u(rng), u(rng), u(rng)).normalized();
+      const double delta = (a.r + b.r) * 0.02 * pos(rng) + 1e-9;
+      a.x = Vec3(u(rng), u(rng), u(rng)) * 0.1;
+      b.x = a.x - dir * (a.r + b.r - delta);
+      for (Sphere* s : {&a, &b}) {
+        s->v = Vec3(u(rng), u(rng), u(rng)) * 0.5;
+        s->w = (l % 7 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 50.0);
+        const double m = 1e-4 * (1.0 + pos(rng));
+        s->invMass = 1.0 / m;
+        s->inertia = 0.4 * m * s->r * s->r * ((l % 5 == 0) ? 1e-4 : 1.0);  // tiny: the type A cap bites
+        s->simple = (l % 3 != 0);
+        s->off = s->simple ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 2e-3);
+      }
+      if (l % 11 == 0) {  // one side frozen
+        b.invMass = 0.0;
+        b.inertia = 0.0;
+        ++frozen;
+      }
+      // A spring from earlier steps, sometimes far beyond the Coulomb limit (sliding), sometimes none.
+      const double springLen = (l % 4 == 0) ? 0.0 : (l % 4 == 1 ? 1e-3 : 1e-7) * pos(rng);
+      hist[static_cast<std::size_t>(l)].xi = Vec3(u(rng), u(rng), u(rng)) * springLen;
+      histRef[static_cast<std::size_t>(l)] = hist[static_cast<std::size_t>(l)];
+      clumps += a.simple ? 0 : 1;
+    }
+    // Columns as the engine passes them.
+    std::vector<Vec3> X, V, W, O;
+    std::vector<double> R, WM, WI, IM, IN;
+    for (const Sphere& s : sp) {
+      X.push_back(s.x);
+      V.push_back(s.v);
+      W.push_back(s.w);
+      O.push_back(s.off);
+      R.push_back(s.r);
+      WM.push_back(wMag(s));
+      WI.push_back(wInv(s));
+      IM.push_back(s.invMass);
+      IN.push_back(s.inertia);
+    }
+    HertzBatchData d;
+    d.position = X.data()->data();
+    d.velocity = V.data()->data();
+    d.omega = W.data()->data();
+    d.comOffset = O.data()->data();
+    d.radius = R.data();
+    d.omegaMag = WM.data();
+    d.omegaInv = WI.data();
+    d.invMass = IM.data();
+    d.inertia = IN.data();
+    d.params = &cols;
+    d.spring = hist.data()->xi.data();
+    d.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+    HertzBatch b;
+    for (int l = 0; l < n; ++l) {
+      b.i[l] = 2 * l;
+      b.j[l] = 2 * l + 1;
+      b.k[l] = l;
+      b.o[l] = l;
+      b.p[l] = (round * n + l) % static_cast<int>(table.size());
+    }
+    // Partial batches too: the last round uses fewer lanes.
+    const int lanes = round == 39 ? 13 : n;
+    evaluateHertzBatch(b, lanes, d, dt);
+    for (int l = 0; l < lanes; ++l) {
+      const auto L = static_cast<std::size_t>(l);
+      const PairParams& p = table[static_cast<std::size_t>(b.p[l])];
+      const ContactOutput want = reference(p, sp[2 * L], sp[2 * L + 1], dt, histRef[L]);
+      const Vec3 F(b.fx[l], b.fy[l], b.fz[l]);
+      const Vec3 wantF = want.fn * (sp[2 * L].x - sp[2 * L + 1].x).normalized() + want.ft;
+      const double fScale = 1e-12 * std::max(1.0, wantF.norm());
+      const double tScale = 1e-12 * std::max(1e-3, wantF.norm() * sp[2 * L].r);
+      const double eF = relErr(F, wantF, fScale);
+      const double eTi = relErr(Vec3(b.tix[l], b.tiy[l], b.tiz[l]), want.torqueI, tScale);
+      const double eTj = relErr(Vec3(b.tjx[l], b.tjy[l], b.tjz[l]), want.torqueJ, tScale);
+      const double eXi = relErr(Vec3(b.xix[l], b.xiy[l], b.xiz[l]), histRef[L].xi, 1e-18);
+      const double eFn = std::abs(b.fn[l] - want.fn) / std::max(std::abs(want.fn), 1e-12);
+      INFO("round " << round << " lane " << l << " law " << static_cast<int>(p.law) << " coulomb "
+                    << static_cast<int>(p.coulomb) << " clip " << p.clip << " rescale " << p.rescale << " cap "
+                    << p.torqueCap);
+      CHECK(eF < 1e-10);
+      CHECK(eTi < 1e-10);
+      CHECK(eTj < 1e-10);
+      CHECK(eXi < 1e-10);
+      CHECK(eFn < 1e-10);
+      worst = std::max({worst, eF, eTi, eTj, eXi, eFn});
+      const double limit = p.mu * std::abs(p.coulomb == Coulomb::TotalNormal ? want.fn : want.fnLimit);
+      if (want.ft.norm() >= limit * (1.0 - 1e-9)) ++sliding;
+      if (p.torqueCap && p.law == LawId::HertzCdt && sp[2 * L].inertia > 0 &&
+          p.muR * want.fnLimit * sp[2 * L].r > sp[2 * L].inertia * wMag(sp[2 * L]) / dt && wMag(sp[2 * L]) > 0)
+        ++capped;
+      ++checked;
+    }
+  }
+  INFO("worst relative difference " << worst);
+  CHECK(checked == 39 * n + 13);
+  // The draw exercised every regime.
+  CHECK(sliding > 50);
+  CHECK(capped > 10);
+  CHECK(frozen > 10);
+  CHECK(clumps > 100);
+}
