@@ -187,14 +187,16 @@ std::string materialBlock(const std::vector<AtomType>& types, const std::vector<
   return s;
 }
 
-std::string multisphereTemplateFix(const std::string& id, int atomType, const MultisphereTemplate& t, std::uint64_t seed) {
+std::string multisphereTemplateFix(const std::string& id, int atomType, const MultisphereTemplate& t, std::uint64_t seed,
+                                   int bodyType) {
   std::string s = fmt::format("fix {} all particletemplate/multisphere {} atom_type {} density constant {} nspheres {} "
                               "ntry 1000000 spheres",
                               id, seed, atomType, num(t.density), t.radii.size());
   for (std::size_t i = 0; i < t.radii.size(); ++i)
     s += fmt::format(" {} {} {} {}", num(t.centres[i].x()), num(t.centres[i].y()), num(t.centres[i].z()), num(t.radii[i]));
   const Mat3& I = t.inertia;
-  s += fmt::format(" type 1 mass {} inertia_tensor {} {} {} {} {} {} use_density\n", num(t.mass), num(I(0, 0)), num(I(0, 1)),
+  s += fmt::format(" type {} mass {} inertia_tensor {} {} {} {} {} {} use_density\n", bodyType, num(t.mass), num(I(0, 0)),
+                   num(I(0, 1)),
                    num(I(0, 2)), num(I(1, 1)), num(I(1, 2)), num(I(2, 2)));
   return s;
 }

@@ -305,8 +305,9 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
 std::expected<std::unique_ptr<rigs::Rig>, std::string> makeLiggghtsRig(const std::string& rig, const LaunchOptions& o) {
   if (rig == "drop_tower") return std::make_unique<DropTowerLiggghts>(o);
   if (rig == "ramp_45") return std::make_unique<RampLiggghts>(o);
-  return std::unexpected(
-      fmt::format("rig '{}' has no LIGGGHTS backend yet (--engine liggghts runs: drop_tower, ramp_45)", rig));
+  if (rig == "tilting_box") return std::make_unique<TiltLiggghts>(o);
+  return std::unexpected(fmt::format(
+      "rig '{}' has no LIGGGHTS backend yet (--engine liggghts runs: drop_tower, ramp_45, tilting_box)", rig));
 }
 
 }  // namespace dem::liggghts

@@ -23,16 +23,18 @@
 // single contact reaches its limit is reported too. Slid or rolled: the contact-point slip
 // distance (integral of |v_c - v_wall(x_c)| tangential, weighted by the contacts' normal force)
 // against the centre's displacement relative to the box, at the detection: ratio > 0.5 = slid.
+//
+// The settings, BoxMotion, the side walls, the check body and the seed layout are shared with the
+// LIGGGHTS backend (rigs/tilt_instrument.hpp), so both engines tilt the same seeds from the same
+// poses and read them with the same SlipDetector and Inclinometer.
 #include "rigs/tilting_box.hpp"
 
 #include <btBulletCollisionCommon.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <optional>
-#include <random>
 
 #include <fmt/format.h>
 
@@ -43,6 +45,7 @@
 #include "rig_film.hpp"
 #include "rigs/instruments.hpp"
 #include "rigs/rig_common.hpp"
+#include "rigs/tilt_instrument.hpp"
 
 namespace dem::rigs {
 
@@ -86,33 +89,6 @@ nlohmann::json interactionJson(const InteractionParams& p) {
           {"rolling_friction", p.rollingFriction}, {"jkr_surface_energy_J_m2", p.surfaceEnergy}};
 }
 
-/// The box's rigid motion: angle theta(t) (rad) about -y through the pivot.
-struct BoxMotion {
-  Vec3 pivot = Vec3::Zero();  ///< world position of the pivot (unit: m)
-  double theta0 = 0.0;        ///< start angle (unit: rad)
-  double rate = 0.0;          ///< (unit: rad/s)
-  double tStart = 1e300;      ///< time the tilt starts (unit: s)
-  double angle(double t) const { return t <= tStart ? theta0 : theta0 + rate * (t - tStart); }
-  double angularRate(double t) const { return t <= tStart ? 0.0 : rate; }
-  Mat3 rotation(double t) const { return Eigen::AngleAxisd(-angle(t), Vec3::UnitY()).toRotationMatrix(); }
-  /// Box frame (origin at the pivot) -> world.
-  Pose boxPose(double t) const {
-    Pose p = Pose::Identity();
-    p.linear() = rotation(t);
-    p.translation() = pivot;
-    return p;
-  }
-  /// State of a wall whose pose in the box frame is `local`.
-  WallState wall(const Pose& local, double t) const {
-    WallState s;
-    s.pose = boxPose(t) * local;
-    s.angularVelocity = -angularRate(t) * Vec3::UnitY();
-    s.velocity = s.angularVelocity.cross(s.pose.translation() - pivot);
-    return s;
-  }
-  Vec3 toBox(const Vec3& x, double t) const { return rotation(t).transpose() * (x - pivot); }
-};
-
 /// Per-seed bookkeeping of the truth.
 struct SeedTruth {
   double gross = std::nan("");         ///< box angle when |sum Ft| / sum Fn first reached the limit (deg)
@@ -133,27 +109,16 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
         "tilting_box: run.bed = live is not supported (a loose soil bed would need the box's soil depth settled and "
         "carried for every replicate, beyond the quick budget); use run.bed = frozen (settled soil particles moving "
         "with the box) or plane");
-  const double rateDeg = p.optionalReal("tilt.rate_deg_s").value_or(paper ? 1.0 : 2.0);
-  const double boxL = p.optionalReal("tilt.box_length_m").value_or(paper ? 0.2 : 0.08);
-  const double boxW = p.optionalReal("tilt.box_width_m").value_or(paper ? 0.15 : 0.08);
-  const double startDeg = p.optionalReal("tilt.start_deg").value_or(paper ? 0.0 : 15.0), maxDeg = p.real("tilt.max_deg");
-  if (startDeg >= maxDeg)
-    return std::unexpected(fmt::format("tilt.start_deg = {} must be below tilt.max_deg = {}", startDeg, maxDeg));
-  const int nSeeds = static_cast<int>(p.integer("tilt.seeds"));
+  auto ts = tiltSettings(p);
+  if (!ts) return std::unexpected(ts.error());
+  const double rateDeg = ts->rateDeg, boxL = ts->boxLength, boxW = ts->boxWidth;
+  const double startDeg = ts->startDeg, maxDeg = ts->maxDeg;
   const int reps = static_cast<int>(p.integer("run.reps"));
-  const double fps = p.real("camera.fps");
-  const double pixel = boxL / static_cast<double>(p.integer("camera.width"));
-  const bool flatClump = p.text("tilt.check_body") == "flat_clump";
+  const double fps = ts->fps, pixel = ts->pixel;
 
   auto seed = seedModel(p, ctx.dataDir);
   if (!seed) return std::unexpected(seed.error());
-  if (flatClump) {
-    const double r = 0.5 * p.real("seed.diameter_m");
-    seed->variants = {ClumpTemplate{"flat_clump", {Vec3(-r, -r, 0), Vec3(r, -r, 0), Vec3(-r, r, 0), Vec3(r, r, 0)},
-                                    {r, r, r, r}}};
-    seed->minRadius = r;
-    seed->length = 4 * r;
-  }
+  applyTiltCheckBody(p, *ts, *seed);
   auto db = loadMaterials(p, {seed->material, "soil"}, {});
   if (!db) return std::unexpected(db.error());
   const Material seedMat = *db->material(seed->material);
@@ -183,14 +148,9 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
   if (!dt) return std::unexpected(dt.error());
 
   // Seed layout in the box frame: a grid centred on the box, spacing 1.6 seed lengths.
-  const double spacing = 1.6 * seed->length;
-  const int cols = std::max(1, std::min(nSeeds, static_cast<int>(std::floor((boxW - spacing) / spacing)) + 1));
-  const int rows = (nSeeds + cols - 1) / cols;
-  if (rows * spacing > 0.8 * boxL)
-    return std::unexpected(fmt::format("tilt.seeds = {} seeds of {:.1f} mm do not fit on a {:.0f} x {:.0f} mm box; "
-                                       "enlarge tilt.box_length_m / tilt.box_width_m",
-                                       nSeeds, seed->length * 1e3, boxL * 1e3, boxW * 1e3));
-  const double tiltTime = (maxDeg - startDeg) / rateDeg;
+  auto grid = tiltGrid(*ts, *seed);
+  if (!grid) return std::unexpected(grid.error());
+  const double tiltTime = ts->tiltTime();
   if (paper)
     ctx.progress->note(fmt::format("tilting_box paper preset: {} replicate(s), up to {:.0f} s of tilt at {} deg/s, "
                                    "dt = {:.3g} s (about {:.1f} M steps each)",
@@ -205,7 +165,6 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
   Series thetaInst, thetaTruth;
 
   for (int rep = 0; rep < reps; ++rep) {
-    std::mt19937_64 rng(static_cast<std::uint64_t>(p.integer("run.random_seed") + rep));
     WorldSettings ws = worldSettings(p);
     ws.timeStep = *dt;
     ws.recordContacts = true;
@@ -213,10 +172,7 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
     if (auto ok = world.setTimeStep(*dt); !ok) return std::unexpected("engine.time_step_s: " + ok.error());
     auto ids = registerMaterials(world, *db, {seed->material, "soil"});
 
-    BoxMotion box;
-    box.pivot = Vec3(-0.5 * boxL, 0.0, 0.0);
-    box.theta0 = startDeg * cDeg;
-    box.rate = rateDeg * cDeg;
+    BoxMotion box = tiltBoxMotion(*ts);
     // The bed (plane z_B = 0 through the pivot) and four side walls, all moving with the box.
     struct Part {
       Pose local;
@@ -230,15 +186,7 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
       bedWall.name = "bed";
       bedWall.pose = box.wall(Pose::Identity(), 0.0).pose;
       parts.push_back({Pose::Identity(), world.addWall(std::move(bedWall))});
-      const double wallH = 0.02, wallT = 0.003;
-      const Vec3 centre(0.5 * boxL, 0.0, 0.0);  // box centre in the box frame
-      const std::array<std::pair<Vec3, Vec3>, 4> sides = {{
-          {centre + Vec3(-0.5 * boxL - 0.5 * wallT, 0, 0.5 * wallH), Vec3(0.5 * wallT, 0.5 * boxW + wallT, 0.5 * wallH)},
-          {centre + Vec3(0.5 * boxL + 0.5 * wallT, 0, 0.5 * wallH), Vec3(0.5 * wallT, 0.5 * boxW + wallT, 0.5 * wallH)},
-          {centre + Vec3(0, -0.5 * boxW - 0.5 * wallT, 0.5 * wallH), Vec3(0.5 * boxL, 0.5 * wallT, 0.5 * wallH)},
-          {centre + Vec3(0, 0.5 * boxW + 0.5 * wallT, 0.5 * wallH), Vec3(0.5 * boxL, 0.5 * wallT, 0.5 * wallH)},
-      }};
-      for (const auto& [c, half] : sides) {
+      for (const auto& [c, half] : tiltBoxSides(*ts)) {
         WallDef w;
         w.shape = std::make_shared<btBoxShape>(btVector3(half.x(), half.y(), half.z()));
         Pose local = Pose::Identity();
@@ -258,28 +206,15 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
 
     // Seeds laid flat (template z = thickness axis along the box normal), yaw random or fixed,
     // lowest point 0.1 mm above the bed.
+    // (rigs/tilt_instrument.hpp: tiltSeedLayout).
     std::vector<BodyIndex> seeds;
-    std::uniform_real_distribution<double> yawDist(0.0, 2.0 * std::numbers::pi);
-    const Vec3 boxCentre(0.5 * boxL, 0.0, 0.0);
-    for (int i = 0; i < nSeeds; ++i) {
-      const int row = i / cols, col = i % cols;
-      const int inRow = std::min(cols, nSeeds - row * cols);
-      const double yB = (col - 0.5 * (inRow - 1)) * spacing;
-      const double xB = boxCentre.x() + (row - 0.5 * (rows - 1)) * spacing;
-      const ClumpTemplate& tpl = seed->variants[static_cast<std::size_t>(rng() % seed->variants.size())];
-      const double yaw = p.text("seed.orientation") == "random" ? yawDist(rng) : 0.0;
-      const Mat3 qB = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
-      double lowest = 1e300;
-      for (std::size_t k = 0; k < tpl.centres.size(); ++k) lowest = std::min(lowest, (qB * tpl.centres[k]).z() - tpl.radii[k]);
-      Pose local = Pose::Identity();
-      local.linear() = qB;
-      local.translation() = Vec3(xB, yB, bedTop + 1e-4 - lowest);
-      seeds.push_back(world.addClump(tpl, ids[seed->material], box.boxPose(0.0) * local));
-    }
+    const Vec3 boxCentre = tiltBoxCentre(*ts);
+    for (const TiltSeedPose& sp : tiltSeedLayout(p, *ts, *grid, *seed, rep, bedTop))
+      seeds.push_back(world.addClump(*sp.tpl, ids[seed->material], box.boxPose(0.0) * sp.local));
 
     // Settle at the start angle.
     {
-      const double tMin = p.real("tilt.settle_s");
+      const double tMin = ts->settleTime;
       ctx.progress->start(fmt::format("tilting_box rep {}/{}: settling", rep + 1, reps), tMin);
       while (true) {
         if (ctx.stopRequested()) throw Interrupted{};
@@ -311,9 +246,9 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
       auto v = world.view();
       for (BodyIndex b : seeds) startB.push_back(box.toBox(v.bodies.position[static_cast<std::size_t>(b)], world.time()));
     }
-    SlipDetector detector(p.real("tilt.threshold_m"), pixel);
+    SlipDetector detector(ts->threshold, pixel);
     detector.reset(startB);
-    Inclinometer incl{p.real("tilt.inclinometer_resolution_deg")};
+    Inclinometer incl{ts->inclinometerResolution};
     std::vector<SeedTruth> truth(seeds.size());
     std::vector<int> seedOfBody(world.bodyCount(), -1);
     for (std::size_t i = 0; i < seeds.size(); ++i) seedOfBody[static_cast<std::size_t>(seeds[i])] = static_cast<int>(i);
@@ -455,14 +390,8 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
                                           {"seeds", seedsJson}});
 
     if (rep == 0) {
-      std::ofstream csv(ctx.outDir / "tilt.csv");
-      csv << "t_s,angle_true_deg,angle_inclinometer_deg";
-      for (std::size_t k = 0; k < seeds.size(); ++k) csv << ",disp_seed" << k << "_m";
-      csv << "\n";
-      for (const auto& row : csvRows) {
-        for (std::size_t k = 0; k < row.size(); ++k) csv << (k ? "," : "") << fmt::format("{:.6g}", row[k]);
-        csv << "\n";
-      }
+      if (auto ok = writeTiltCsv(ctx.outDir / "tilt.csv", seeds.size(), csvRows); !ok)
+        return std::unexpected("tilting_box: " + ok.error());
       result.files.push_back("tilt.csv");
       // The box camera at the slip, annotated.
       auto renderer = render::SceneRenderer::create();
@@ -482,14 +411,14 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
         const Vec3 xs = world.view().bodies.position[b];
         const auto px = cam.project(xs).pixel;
         ov.circle({px.x(), px.y()}, 28.0, {0, 0, 0, 0}, {0.9, 0.1, 0.1, 1.0}, 3.0);
-        media::TextStyle ts;
-        ts.size = 20.0;
+        media::TextStyle textStyle;
+        textStyle.size = 20.0;
         std::vector<std::string> lines{
             fmt::format("seed {} slipped ({}) after {:.2f} mm", slipped, mode, disp * 1e3),
             fmt::format("inclinometer: theta = {:.1f} deg, mu = tan(theta) = {:.3f}", thetaSlipRead,
                         std::tan(thetaSlipRead * cDeg)),
             fmt::format("truth: friction limit at {:.2f} deg (mu_s = {:.3f})", truthAngle, mu)};
-        ov.textBox({12.0, 12.0}, lines, ts);
+        ov.textBox({12.0, 12.0}, lines, textStyle);
       }
       if (auto ok = media::writePng(ctx.outDir / "tilting_box_slip.png", *img); !ok)
         return std::unexpected("tilting_box: png: " + ok.error());
@@ -512,12 +441,7 @@ std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
   x["interactions"] = {{seed->material + "-soil", interactionJson(seedSoil)}};
   x["preset_values"] = {{"tilt.rate_deg_s", rateDeg}, {"tilt.start_deg", startDeg}, {"tilt.box_length_m", boxL},
                         {"tilt.box_width_m", boxW}};
-  x["detection_theory"] = {
-      {"note", "after gross slip at theta_s a sliding seed accelerates as g (cos + mu sin) theta' t, so it covers the "
-               "threshold s after t = (6 s / (g (cos + mu sin) theta'))^(1/3): the reading lags by theta' t"},
-      {"expected_lag_deg",
-       rateDeg * std::cbrt(6.0 * p.real("tilt.threshold_m") /
-                           (9.81 * (std::cos(std::atan(mu)) + mu * std::sin(std::atan(mu))) * rateDeg * cDeg))}};
+  x["detection_theory"] = tiltDetectionTheory(*ts, mu);
   return result;
 }
 

@@ -3,7 +3,8 @@
 // closed form (a sphere of restitution e rebounds to e^2 H1; Hertz with EDEM damping gives back
 // the input e, physics.md 1.2) and against our engine's run with the same inputs; the 45 degree
 // ramp end to end against the closed forms of a sphere rolling without slip under a type-A
-// rolling torque and against our engine's run.
+// rolling torque and against our engine's run; the tilting box's flat clump against atan(mu) and
+// against our engine's run.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "rigs/drop_tower.hpp"
 #include "rigs/params.hpp"
 #include "rigs/ramp_45.hpp"
+#include "rigs/tilting_box.hpp"
 #include "rigs/progress.hpp"
 
 using namespace dem;
@@ -231,7 +233,7 @@ TEST_CASE("liggghts: each seed clump dropped in its template orientation rebound
 TEST_CASE("liggghts: the ramp backend is registered and refuses a frozen bed with a reason", "[liggghts][ramp]") {
   auto rig = makeLiggghtsRig("ramp_45", LaunchOptions{});
   REQUIRE(rig);
-  auto unknown = makeLiggghtsRig("tilting_box", LaunchOptions{});
+  auto unknown = makeLiggghtsRig("direct_shear_box", LaunchOptions{});
   REQUIRE_FALSE(unknown);
   CHECK(unknown.error().find("ramp_45") != std::string::npos);
   RampLiggghts ligg(LaunchOptions{});
@@ -295,4 +297,59 @@ TEST_CASE("liggghts: a sphere with type-A rolling resistance rolls down the ramp
   CHECK(fs::exists(dir / "ramp_path.csv"));
   CHECK(fs::exists(dir / "liggghts/rep0/in.seedlab"));
   CHECK(fs::exists(dir / "liggghts/rep0/incline.stl"));
+}
+
+// The flat clump (4 spheres in a square, rolling locked out by its shape) on a plane bed with
+// Coulomb friction mu slides at tan(theta) = mu on both engines; the box camera reads it once it
+// has slid the threshold s, which takes t = (6 s / (g (cos + mu sin) theta'))^(1/3) after the
+// onset (the same lag on both). The same settings, poses and instrument on both engines: the
+// readings must agree within 1 degree (issue #9) and lie near atan(mu) + lag.
+TEST_CASE("liggghts: the flat clump slips at the same tilt angle as on our engine, near atan(mu)", "[liggghts][tilt]") {
+  if (!haveLiggghts()) {
+    WARN("SKIPPED: liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin)");
+    return;
+  }
+  constexpr double cMu = 0.5, cRate = 2.0, cG = 9.81, cDeg = M_PI / 180.0;
+  nlohmann::json o = {{"run.seed_kind", "sphere"},
+                      {"run.bed", "plane"},
+                      {"tilt.check_body", "flat_clump"},
+                      {"tilt.seeds", 1},
+                      {"tilt.start_deg", 24.0},
+                      {"tilt.rate_deg_s", cRate},
+                      {"interaction.sphere-soil.static_friction", cMu},
+                      {"interaction.sphere-soil.rolling_friction", 0.0}};
+  o["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
+  o["video.enabled"] = false;
+  o["run.threads"] = 1;
+  auto params = rigs::resolveParams(rigs::TiltingBox().schema(), o, "test");
+  REQUIRE(params);
+  TiltLiggghts ligg(LaunchOptions{});
+  auto rl = runIn(ligg, *params, "tilt_flat_liggghts");
+  if (!rl) FAIL(rl.error());
+  rigs::TiltingBox ours;
+  auto ro = runIn(ours, *params, "tilt_flat_ours");
+  if (!ro) FAIL(ro.error());
+  CHECK(rl->engine == "liggghts 3.8");
+  const auto& repL = rl->extra["replicates"][0];
+  const auto& repO = ro->extra["replicates"][0];
+  const double thL = repL["theta_instrument_deg"].get<double>(), thO = repO["theta_instrument_deg"].get<double>();
+  const double th = std::atan(cMu), w = cRate * cDeg;
+  const double lag = cRate * std::cbrt(6.0 * 1e-3 / (cG * (std::cos(th) + cMu * std::sin(th)) * w));
+  const double expected = th / cDeg + lag;
+  WARN("tilting box flat clump, mu = 0.5, 2 deg/s: liggghts " << thL << " deg (mode " << repL["mode"] << "), seedlab "
+                                                              << thO << " deg (truth " << repO["theta_truth_deg"]
+                                                              << "); atan(mu) + lag = " << expected);
+  CHECK(std::abs(thL - thO) <= 1.0);
+  // Within one camera frame (0.04 deg), the inclinometer's half resolution and 0.3 deg of the
+  // closed form (the onset is not a perfect step on a spring contact).
+  CHECK(std::abs(thL - expected) <= 0.4);
+  CHECK(std::abs(thO - expected) <= 0.4);
+  CHECK(repL["mode"] == "slid");
+  CHECK(std::abs(repL["placement_offset_m"].get<double>()) < 1e-7);  // a 20 nm insertion cube
+  CHECK(rl->instrument.values.at(0) == Approx(std::tan(thL * cDeg)));
+  CHECK(std::isnan(rl->truth.values.at(0)));
+  const auto dir = fs::temp_directory_path() / "seedlab_liggghts_test_tilt_flat_liggghts";
+  CHECK(fs::exists(dir / "tilt.csv"));
+  CHECK(fs::exists(dir / "liggghts/rep0/in.seedlab"));
+  CHECK(fs::exists(dir / "liggghts/rep0/walls.stl"));
 }

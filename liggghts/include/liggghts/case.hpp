@@ -82,8 +82,9 @@ struct MultisphereTemplate {
   double density = 0.0;       ///< (unit: kg/m^3)
 };
 /// "fix <id> all particletemplate/multisphere ..." with explicit mass and inertia (use_density).
+/// `bodyType` is the template's multisphere body type (LIGGGHTS wants one per template).
 std::string multisphereTemplateFix(const std::string& id, int atomType, const MultisphereTemplate& t,
-                                   std::uint64_t seed);
+                                   std::uint64_t seed, int bodyType = 1);
 
 /// What a one-seed case (drop tower, ramp) needs: the seed, atom types 1 = seed and 2 = soil
 /// (the soil-faced walls), the pairs (only seed-soil touches; the others are written with

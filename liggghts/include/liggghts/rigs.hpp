@@ -37,6 +37,22 @@ class RampLiggghts final : public rigs::Rig {
   LaunchOptions mOptions;
 };
 
+/// The tilting box on LIGGGHTS: the same settings, box, seeds and poses as rigs::TiltingBox
+/// (rigs/tilt_instrument.hpp), the bed and the side walls as STL meshes turned by fix move/mesh
+/// about the pivot; the seeds' centres of mass are fitted to the dumped element spheres at the
+/// camera's frames and read by the same SlipDetector and Inclinometer. No contact forces are read
+/// back, so the truth is NaN. run.bed = plane only. Writes tilt.csv and the case under
+/// liggghts/rep<k>/.
+class TiltLiggghts final : public rigs::Rig {
+ public:
+  explicit TiltLiggghts(LaunchOptions options) : mOptions(std::move(options)) {}
+  rigs::ParamSchema schema() const override;
+  std::expected<rigs::RigResult, std::string> run(rigs::RunContext& ctx) override;
+
+ private:
+  LaunchOptions mOptions;
+};
+
 /// The LIGGGHTS version of a registered rig, or an error naming the rigs that have one.
 std::expected<std::unique_ptr<rigs::Rig>, std::string> makeLiggghtsRig(const std::string& rig, const LaunchOptions& o);
 
