@@ -438,7 +438,7 @@ void computeContactForces(WorldImpl& w) {
   std::vector<std::vector<ContactEvent>> wallEvents;
   if (record) wallEvents.resize(nwp);
   std::vector<int> wallCount(nwp, 0);
-#pragma omp parallel for schedule(static) num_threads(nt) if (nwp > 4096)
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1 && nwp > 256)
   for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
     const auto e = static_cast<std::size_t>(ee);
     WallResult r2;

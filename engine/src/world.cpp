@@ -463,7 +463,13 @@ bool needsRebuild(const WorldImpl& w) {
   const double half = 0.5 * w.skin;
   double maxD2 = 0.0;
   const std::size_t n = w.spheres.size();
-  for (std::size_t k = 0; k < n; ++k) maxD2 = std::max(maxD2, (w.spheres.position[k] - w.positionAtBuild[k]).squaredNorm());
+  const int nt = std::max(1, w.settings.threads);
+  // A max is exact in any order: the same answer for every thread count.
+#pragma omp parallel for schedule(static) num_threads(nt) reduction(max : maxD2) if (nt > 1 && n > 4096)
+  for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk) {
+    const auto k = static_cast<std::size_t>(kk);
+    maxD2 = std::max(maxD2, (w.spheres.position[k] - w.positionAtBuild[k]).squaredNorm());
+  }
   const double ds = std::sqrt(maxD2);
   if (ds > half) return true;
   double dw = 0.0;
