@@ -210,6 +210,10 @@ int diagnoseCommand(const DiagnoseOpts& o) {
                                  stats->calls, stats->runs, stats->cacheHits, stats->runSeconds, wall, so.jobs));
   if (stats->noRebound > 0)
     r->notes.push_back(fmt::format("{} drop-tower runs: the camera saw no rebound (read as e = 0)", stats->noRebound));
+  if (stats->noSlip > 0)
+    r->notes.push_back(fmt::format("{} tilting-box runs reached tilt.max_deg with no seed slipping (read as mu = "
+                                   "tan(tilt.max_deg), the end of the box's range)",
+                                   stats->noSlip));
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) return fail(cExitFailed, fmt::format("{}: cannot create the folder: {}", o.out, ec.message()));

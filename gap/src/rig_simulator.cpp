@@ -235,6 +235,16 @@ Cached runOne(State& st, const RunKey& key, const nlohmann::json& overrides) {
     if (st.stats) ++st.stats->noRebound;
     return {std::vector<double>(static_cast<std::size_t>(key.reps), 0.0), "restitution", "1"};
   }
+  // The tilting box that reaches its stop with every seed still in place: the operator writes
+  // down the end of the box's range, mu >= tan(tilt.max_deg) (a censored reading, like the drop
+  // camera's e = 0), so that a fit steers away from such parameters instead of stopping.
+  if (!res && key.rig == "tilting_box" && res.error().find("no seed slipped up to tilt.max_deg") != std::string::npos &&
+      !st.opt.truth) {
+    std::lock_guard lock(st.memo->mutex);
+    if (st.stats) ++st.stats->noSlip;
+    const double maxDeg = params->real("tilt.max_deg");
+    return {std::vector<double>(static_cast<std::size_t>(key.reps), std::tan(maxDeg * M_PI / 180.0)), "static_friction", "1"};
+  }
   if (!res) throw std::runtime_error(fmt::format("{} (random seed {}): {}", key.rig, key.seed, res.error()));
   const auto& series = st.opt.truth ? res->truth : res->instrument;
   if (static_cast<int>(series.values.size()) != key.reps)

@@ -205,6 +205,32 @@ TEST_CASE("rolling model and shape fidelity change how far a seed rolls off the 
   CHECK(sS > s0);
 }
 
+TEST_CASE("tilting box at its stop with no slip reads the end of its range, tan(tilt.max_deg)", "[gap][rigs]") {
+  // A flat 4-sphere clump (it cannot roll) with mu_s = 2 (slides at atan 2 = 63.4 deg) on a box
+  // that stops at 55 deg: the operator writes down mu >= tan 55 deg; the fit must not stop.
+  const auto cat = realCatalogue();
+  auto stats = std::make_shared<RigSimulatorStats>();
+  auto sim = makeRigSimulator(cat, simOptions(), stats);
+  const Quantity q{"tilting_box", "soybean", "", "static_friction", "1"};
+  Model m;
+  m.baseParams["run.reps"] = 1;
+  m.baseParams["tilt.check_body"] = "flat_clump";
+  m.baseParams["tilt.seeds"] = 1;
+  m.baseParams["tilt.start_deg"] = 50.0;
+  m.baseParams["tilt.max_deg"] = 55.0;
+  m.baseParams["tilt.rate_deg_s"] = 20.0;
+  m.baseParams["interaction.soybean-soil.static_friction"] = 2.0;
+  CHECK(mean(sim, m, q) == Approx(std::tan(55.0 * std::numbers::pi / 180.0)).epsilon(1e-12));
+  CHECK(stats->noSlip == 1);
+  // Below the stop the same clump slides and is read as usual: atan 0.9 = 42.0 deg plus the
+  // detection lag of a 1 mm threshold at 2 deg/s (0.47 deg, tiltDetectionTheory).
+  m.baseParams["tilt.start_deg"] = 40.0;
+  m.baseParams["tilt.rate_deg_s"] = 2.0;
+  m.baseParams["interaction.soybean-soil.static_friction"] = 0.9;
+  CHECK(mean(sim, m, q) == Approx(std::tan((std::atan(0.9) * 180.0 / std::numbers::pi + 0.47) * std::numbers::pi / 180.0)).epsilon(0.01));
+  CHECK(stats->noSlip == 1);
+}
+
 TEST_CASE("bed roughness: a frozen particle bed shortens the roll", "[gap][rigs][.slow]") {
   const auto cat = realCatalogue();
   auto sim = makeRigSimulator(cat, simOptions());

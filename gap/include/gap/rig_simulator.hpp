@@ -53,6 +53,7 @@ struct RigSimulatorStats {
   long cacheHits = 0;    ///< replicate runs served from the cache
   double runSeconds = 0.0;  ///< wall time spent inside rig runs, summed over threads (unit: s)
   long noRebound = 0;    ///< drop-tower runs whose camera saw no rebound: read as e = 0 (H2 = 0)
+  long noSlip = 0;       ///< tilting-box runs that reached tilt.max_deg without a slip: read as tan(max_deg)
 };
 
 /// The rig settings (overrides, before the rig's defaults) of one quantity under a composed
