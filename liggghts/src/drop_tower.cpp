@@ -306,8 +306,9 @@ std::expected<std::unique_ptr<rigs::Rig>, std::string> makeLiggghtsRig(const std
   if (rig == "drop_tower") return std::make_unique<DropTowerLiggghts>(o);
   if (rig == "ramp_45") return std::make_unique<RampLiggghts>(o);
   if (rig == "tilting_box") return std::make_unique<TiltLiggghts>(o);
+  if (rig == "piling_box") return std::make_unique<PilingLiggghts>(o);
   return std::unexpected(fmt::format(
-      "rig '{}' has no LIGGGHTS backend yet (--engine liggghts runs: drop_tower, ramp_45, tilting_box)", rig));
+      "rig '{}' has no LIGGGHTS backend yet (--engine liggghts runs: drop_tower, ramp_45, tilting_box, piling_box)", rig));
 }
 
 }  // namespace dem::liggghts

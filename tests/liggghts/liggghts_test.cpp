@@ -18,6 +18,7 @@
 #include "liggghts/run.hpp"
 #include "rigs/drop_tower.hpp"
 #include "rigs/params.hpp"
+#include "rigs/piling_box.hpp"
 #include "rigs/ramp_45.hpp"
 #include "rigs/tilting_box.hpp"
 #include "rigs/progress.hpp"
@@ -352,4 +353,63 @@ TEST_CASE("liggghts: the flat clump slips at the same tilt angle as on our engin
   CHECK(fs::exists(dir / "tilt.csv"));
   CHECK(fs::exists(dir / "liggghts/rep0/in.seedlab"));
   CHECK(fs::exists(dir / "liggghts/rep0/walls.stl"));
+}
+
+TEST_CASE("liggghts: a small piling case on a frozen bed runs end to end, the bed does not move", "[liggghts][piling]") {
+  if (!haveLiggghts()) {
+    WARN("SKIPPED: liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin)");
+    return;
+  }
+  // ~160 spheres of 6 mm on a one-layer frozen bed (~1700 soil spheres) of a 140 x 18 mm box.
+  nlohmann::json o = {{"run.seed_kind", "sphere"},
+                      {"run.bed", "frozen"},
+                      {"seed.diameter_m", 0.006},
+                      {"piling.box_length_m", 0.14},
+                      {"piling.box_depth_m", 0.018},
+                      {"piling.box_height_m", 0.12},
+                      {"piling.charge_length_m", 0.045},
+                      {"piling.charge_height_m", 0.045},
+                      {"piling.rest_s", 0.1},
+                      {"piling.max_time_s", 1.0},
+                      {"interaction.sphere-sphere.rolling_friction", 0.3},
+                      {"interaction.sphere-soil.rolling_friction", 0.3}};
+  o["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
+  o["video.enabled"] = false;
+  o["run.threads"] = 1;
+  auto params = rigs::resolveParams(rigs::PilingBox().schema(), o, "test");
+  REQUIRE(params);
+  auto made = makeLiggghtsRig("piling_box", LaunchOptions{});
+  REQUIRE(made);
+  auto rl = runIn(**made, *params, "piling_liggghts");
+  if (!rl) FAIL(rl.error());
+  rigs::PilingBox ours;
+  auto ro = runIn(ours, *params, "piling_ours");
+  if (!ro) FAIL(ro.error());
+  CHECK(rl->engine == "liggghts 3.8");
+  const auto& repL = rl->extra["replicates"][0];
+  const auto& repO = ro->extra["replicates"][0];
+  const double aL = rl->instrument.values.at(0), tL = rl->truth.values.at(0);
+  WARN("piling, 6 mm spheres, mu_r = 0.3, frozen bed: liggghts " << aL << " deg (truth " << tL << "), seedlab "
+                                                                  << ro->instrument.values.at(0) << " deg (truth "
+                                                                  << ro->truth.values.at(0) << "); bed moved "
+                                                                  << repL["bed_max_displacement_m"] << " m");
+  // The same bed and the same seeds on both engines.
+  CHECK(rl->extra["bed"]["spheres"] == ro->extra["bed"]["spheres"]);
+  CHECK(rl->extra["bed"]["spheres"].get<std::size_t>() > 1000);
+  CHECK(repL["seeds"] == repO["seeds"]);
+  CHECK(rl->extra["time_step_s"].get<double>() == ro->extra["time_step_s"].get<double>());
+  // The frozen bed's atoms are in no integrator: none moved beyond the dump's 15 significant
+  // digits (an integrated atom would fall g dt^2 ~ 2.5e-9 m in its first step alone).
+  CHECK(repL["bed_max_displacement_m"].get<double>() < 1e-12);
+  // The plate was lifted after the rest (within a step of ours) and a heap was read.
+  const double dt = rl->extra["time_step_s"].get<double>();
+  CHECK(std::abs(repL["lift_time_s"].get<double>() - repO["lift_time_s"].get<double>()) <= 1.5 * dt);
+  CHECK(std::isfinite(aL));
+  CHECK(std::abs(aL - tL) <= 1.0);
+  CHECK(tL > 5.0);
+  CHECK(tL < 70.0);
+  const auto dir = fs::temp_directory_path() / "seedlab_liggghts_test_piling_liggghts";
+  for (const char* f : {"heap_photo_r0.png", "heap_profile.csv", "piling_replicates.csv", "liggghts/rep0/in.seedlab",
+                        "liggghts/rep0/plate.stl"})
+    CHECK(fs::exists(dir / f));
 }

@@ -53,6 +53,22 @@ class TiltLiggghts final : public rigs::Rig {
   LaunchOptions mOptions;
 };
 
+/// The piling box on LIGGGHTS: the same settings, materials, frozen soil bed, seeds and heap
+/// instrument as rigs::PilingBox (rigs/piling_instrument.hpp); the bed's spheres are atoms that
+/// no integrator moves (density x 1e6: m* of a seed-bed contact = the seed's), the box's walls and
+/// the insert plate are STL meshes (the plate lifted by fix move/mesh), the seeds atoms (spheres)
+/// or one multisphere template each (clumps). The final dump is photographed and fitted by the
+/// same instrument. run.bed = frozen or plane. Writes the case under liggghts/rep<k>/.
+class PilingLiggghts final : public rigs::Rig {
+ public:
+  explicit PilingLiggghts(LaunchOptions options) : mOptions(std::move(options)) {}
+  rigs::ParamSchema schema() const override;
+  std::expected<rigs::RigResult, std::string> run(rigs::RunContext& ctx) override;
+
+ private:
+  LaunchOptions mOptions;
+};
+
 /// The LIGGGHTS version of a registered rig, or an error naming the rigs that have one.
 std::expected<std::unique_ptr<rigs::Rig>, std::string> makeLiggghtsRig(const std::string& rig, const LaunchOptions& o);
 
