@@ -15,6 +15,15 @@ namespace dem::liggghts {
 
 std::string num(double v) { return fmt::format("{}", v); }
 
+nlohmann::json launchJson(const LaunchOptions& o, const ModelMapping& mapping) {
+  return {{"np", o.np},
+          {"mpi_args", o.mpiArgs},
+          {"hostfile", o.hostfile},
+          {"allow_approx", o.allowApprox},
+          {"approximate", mapping.approximate},
+          {"model", mapping.toJson()}};
+}
+
 std::vector<Triangle> quad(const Vec3& c, const Vec3& u, const Vec3& v, double hu, double hv) {
   const Vec3 p00 = c - hu * u - hv * v, p10 = c + hu * u - hv * v, p11 = c + hu * u + hv * v, p01 = c - hu * u + hv * v;
   return {{p00, p10, p11}, {p00, p11, p01}};

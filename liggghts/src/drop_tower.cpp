@@ -287,17 +287,12 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
                         rigs::DropRunInfo{h1, dt, surface, bedKind, &seed, seedMat, soilMat, seedSoil, soilSoil});
   x["preset_values"] = {{"drop.box_size_m", boxSize}};
   x["video_frames"] = 0;
-  x["liggghts"] = {{"np", mOptions.np},
-                   {"mpi_args", mOptions.mpiArgs},
-                   {"hostfile", mOptions.hostfile},
-                   {"allow_approx", mOptions.allowApprox},
-                   {"approximate", mapping.approximate},
-                   {"model", mapping.toJson()},
-                   {"truth_dump_interval_s", static_cast<double>(truthStride) * dt},
-                   {"truth_note", "truth (apex, impact and rest) is sampled every truth_dump_interval_s, not every step; "
-                                  "e_truth_velocity_ratio uses the samples around the contact"},
-                   {"wall_seconds", liggghtsSeconds},
-                   {"runs", runs}};
+  x["liggghts"] = launchJson(mOptions, mapping);
+  x["liggghts"].update({{"truth_dump_interval_s", static_cast<double>(truthStride) * dt},
+                        {"truth_note", "truth (apex, impact and rest) is sampled every truth_dump_interval_s, not every step; "
+                                       "e_truth_velocity_ratio uses the samples around the contact"},
+                        {"wall_seconds", liggghtsSeconds},
+                        {"runs", runs}});
   if (mapping.approximate) x["approximate"] = true;
   return result;
 }

@@ -380,23 +380,18 @@ std::expected<rigs::RigResult, std::string> PilingLiggghts::run(rigs::RunContext
   x["spheres"] = sphereCount;
   x["steps_per_wall_second"] = stepsPerSecond;
   x["video_frames"] = 0;
-  x["liggghts"] = {{"np", mOptions.np},
-                   {"mpi_args", mOptions.mpiArgs},
-                   {"hostfile", mOptions.hostfile},
-                   {"allow_approx", mOptions.allowApprox},
-                   {"approximate", mapping->approximate},
-                   {"model", mapping->toJson()},
-                   {"seeds", singleAll ? "atoms (read_data), fix nve/sphere"
-                                       : "one particletemplate/multisphere per seed, fix multisphere"},
-                   {"frozen_bed", fmt::format("atoms of type soil (read_data), not integrated, density x {:g} so that "
-                                              "m* of a seed-bed contact is the seed's; bed-bed pairs excluded",
-                                              cBedDensityFactor)},
-                   {"still_check", "the fastest seed element sphere (ours: the fastest seed centre of mass)"},
-                   {"plate_motion", fmt::format("fix move/mesh linear/variable 0 0 {} m/s from the lift step until the "
-                                                "plate's bottom reaches the box's top",
-                                                num(s.liftSpeed))},
-                   {"wall_seconds", liggghtsSeconds},
-                   {"runs", runs}};
+  x["liggghts"] = launchJson(mOptions, *mapping);
+  x["liggghts"].update({{"seeds", singleAll ? "atoms (read_data), fix nve/sphere"
+                                            : "one particletemplate/multisphere per seed, fix multisphere"},
+                        {"frozen_bed", fmt::format("atoms of type soil (read_data), not integrated, density x {:g} so that "
+                                                   "m* of a seed-bed contact is the seed's; bed-bed pairs excluded",
+                                                   cBedDensityFactor)},
+                        {"still_check", "the fastest seed element sphere (ours: the fastest seed centre of mass)"},
+                        {"plate_motion", fmt::format("fix move/mesh linear/variable 0 0 {} m/s from the lift step until the "
+                                                     "plate's bottom reaches the box's top",
+                                                     num(s.liftSpeed))},
+                        {"wall_seconds", liggghtsSeconds},
+                        {"runs", runs}});
   if (mapping->approximate) x["approximate"] = true;
   return result;
 }

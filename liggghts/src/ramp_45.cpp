@@ -246,19 +246,14 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
   x["replicates"] = repsJson;
   rigs::addRampRunExtra(x, p, rs, rigs::RampRunInfo{dt, 0.0, &seed, seedMat, soilMat, seedSoil, soilSoil});
   x["video_frames"] = 0;
-  x["liggghts"] = {{"np", mOptions.np},
-                   {"mpi_args", mOptions.mpiArgs},
-                   {"hostfile", mOptions.hostfile},
-                   {"allow_approx", mOptions.allowApprox},
-                   {"approximate", mapping.approximate},
-                   {"model", mapping.toJson()},
-                   {"floor_quad_length_m", floorLength},
-                   {"quad_half_width_m", halfWidth},
-                   {"dump_interval_s", static_cast<double>(stride) * dt},
-                   {"stop_check_interval_s", static_cast<double>(chunk) * dt},
-                   {"truth_note", "the rest detector and the path are fed every dump_interval_s, not every step"},
-                   {"wall_seconds", liggghtsSeconds},
-                   {"runs", runs}};
+  x["liggghts"] = launchJson(mOptions, mapping);
+  x["liggghts"].update({{"floor_quad_length_m", floorLength},
+                        {"quad_half_width_m", halfWidth},
+                        {"dump_interval_s", static_cast<double>(stride) * dt},
+                        {"stop_check_interval_s", static_cast<double>(chunk) * dt},
+                        {"truth_note", "the rest detector and the path are fed every dump_interval_s, not every step"},
+                        {"wall_seconds", liggghtsSeconds},
+                        {"runs", runs}});
   if (mapping.approximate) x["approximate"] = true;
   return result;
 }

@@ -516,18 +516,13 @@ std::expected<rigs::RigResult, std::string> TiltLiggghts::run(rigs::RunContext& 
   x["truth_note"] = "no contact forces are read back from LIGGGHTS: truth = NaN; mode (slid / rolled) is kinematic: "
                     "rolled if the seed's turn relative to the box times its centre's height exceeds half its "
                     "displacement (our engine: the contact-point slip distance)";
-  x["liggghts"] = {{"np", mOptions.np},
-                   {"mpi_args", mOptions.mpiArgs},
-                   {"hostfile", mOptions.hostfile},
-                   {"allow_approx", mOptions.allowApprox},
-                   {"approximate", mapping.approximate},
-                   {"model", mapping.toJson()},
-                   {"settle_chunk_s", static_cast<double>(settleChunk) * dt},
-                   {"stop_check_interval_s", static_cast<double>(tiltChunk) * dt},
-                   {"stop_distance_m", stopDistance},
-                   {"mesh_motion", fmt::format("fix move/mesh rotate origin (pivot) axis 0 -1 0 period {} s", num(360.0 / ts.rateDeg))},
-                   {"wall_seconds", liggghtsSeconds},
-                   {"runs", runs}};
+  x["liggghts"] = launchJson(mOptions, mapping);
+  x["liggghts"].update({{"settle_chunk_s", static_cast<double>(settleChunk) * dt},
+                        {"stop_check_interval_s", static_cast<double>(tiltChunk) * dt},
+                        {"stop_distance_m", stopDistance},
+                        {"mesh_motion", fmt::format("fix move/mesh rotate origin (pivot) axis 0 -1 0 period {} s", num(360.0 / ts.rateDeg))},
+                        {"wall_seconds", liggghtsSeconds},
+                        {"runs", runs}});
   if (mapping.approximate) x["approximate"] = true;
   return result;
 }

@@ -12,6 +12,7 @@
 
 #include "dem/material.hpp"
 #include "dem/types.hpp"
+#include "liggghts/run.hpp"
 #include "rigs/params.hpp"
 #include "rigs/rig_common.hpp"
 
@@ -118,6 +119,10 @@ std::string gravityFix();
 /// sphere, 1 for the clump).
 std::string oneSeedBlock(bool single, const Vec3& com, const MultisphereTemplate& t, const Vec3& regionHalf,
                          std::int64_t& insertStep);
+
+/// The common part of result.json's "liggghts" entry: how LIGGGHTS was launched (np, mpi_args,
+/// hostfile, allow_approx) and the model mapping (approximate, model); each rig adds its own keys.
+nlohmann::json launchJson(const LaunchOptions& o, const ModelMapping& mapping);
 
 /// Formats a double for an input script (round-trip precision).
 std::string num(double v);
