@@ -15,6 +15,26 @@ namespace dem::liggghts {
 
 std::string num(double v) { return fmt::format("{}", v); }
 
+std::uint64_t primeAbove(std::uint64_t from) {
+  for (std::uint64_t n = from | 1u;; n += 2) {
+    bool prime = n > 2;
+    for (std::uint64_t d = 3; d * d <= n && prime; d += 2) prime = n % d != 0;
+    if (prime) return n;
+  }
+}
+
+std::string oneClumpInsertion(std::size_t k, const MultisphereTemplate& t, const Vec3& c, double h) {
+  std::string in = multisphereTemplateFix(fmt::format("tpl{}", k), 1, t, primeAbove(15485863 + 1000 * k),
+                                          static_cast<int>(k) + 1);
+  in += fmt::format("fix dist{} all particledistribution/discrete {} 1 tpl{} 1.0\n", k, primeAbove(32452843 + 1000 * k), k);
+  in += fmt::format("region reg{} block {} {} {} {} {} {} units box volume_limit 1e-30\n", k, num(c.x() - h), num(c.x() + h),
+                    num(c.y() - h), num(c.y() + h), num(c.z() - h), num(c.z() + h));
+  in += fmt::format("fix ins{} all insert/pack seed {} distributiontemplate dist{} insert_every once overlapcheck no "
+                    "orientation template particles_in_region 1 region reg{} ntry_mc 10000\n",
+                    k, primeAbove(49979687 + 1000 * k), k, k);
+  return in;
+}
+
 nlohmann::json launchJson(const LaunchOptions& o, const ModelMapping& mapping) {
   return {{"np", o.np},
           {"mpi_args", o.mpiArgs},

@@ -42,15 +42,6 @@ namespace {
 /// The frozen bed's density factor: m* = m_seed m_bed / (m_seed + m_bed) = m_seed (1 - O(1e-6)).
 constexpr double cBedDensityFactor = 1e6;
 
-/// A prime above `from` (LIGGGHTS wants prime random seeds above 10000).
-std::uint64_t primeAbove(std::uint64_t from) {
-  for (std::uint64_t n = from | 1u;; n += 2) {
-    bool prime = n > 2;
-    for (std::uint64_t d = 3; d * d <= n && prime; d += 2) prime = n % d != 0;
-    if (prime) return n;
-  }
-}
-
 /// The value after "SEEDLAB: <key> " in the screen output, or NaN.
 double screenValue(const fs::path& screen, const std::string& key) {
   std::ifstream f(screen);
@@ -233,14 +224,7 @@ std::expected<rigs::RigResult, std::string> PilingLiggghts::run(rigs::RunContext
         ms.mass = mp.mass;
         ms.inertia = rot * mp.inertia * rot.transpose();
         ms.density = seedMat.density;
-        in += multisphereTemplateFix(fmt::format("tpl{}", k), 1, ms, primeAbove(15485863 + 1000 * k), static_cast<int>(k) + 1);
-        in += fmt::format("fix dist{} all particledistribution/discrete {} 1 tpl{} 1.0\n", k,
-                          primeAbove(32452843 + 1000 * k), k);
-        in += fmt::format("region reg{} block {} {} {} {} {} {} units box volume_limit 1e-30\n", k, num(c.x() - h),
-                          num(c.x() + h), num(c.y() - h), num(c.y() + h), num(c.z() - h), num(c.z() + h));
-        in += fmt::format("fix ins{} all insert/pack seed {} distributiontemplate dist{} insert_every once overlapcheck no "
-                          "orientation template particles_in_region 1 region reg{} ntry_mc 10000\n",
-                          k, primeAbove(49979687 + 1000 * k), k, k);
+        in += oneClumpInsertion(k, ms, c, h);
       }
       in += "fix ms all multisphere\n";
       step0 = 1;

@@ -92,15 +92,6 @@ std::string overSeeds(const std::string& name, std::size_t n, const std::string&
   return out;
 }
 
-/// A prime above `from` (LIGGGHTS wants prime random seeds above 10000).
-std::uint64_t primeAbove(std::uint64_t from) {
-  for (std::uint64_t n = from | 1u;; n += 2) {
-    bool prime = n > 2;
-    for (std::uint64_t d = 3; d * d <= n && prime; d += 2) prime = n % d != 0;
-    if (prime) return n;
-  }
-}
-
 /// The seeds' centres of mass (and fits) in one snapshot; atoms of seed k are ids firstId...
 struct SeedFits {
   std::vector<RigidFit> fits;
@@ -283,15 +274,7 @@ std::expected<rigs::RigResult, std::string> TiltLiggghts::run(rigs::RunContext& 
       const double h = 1e-8;  // a 20 nm cube about the exact centre of mass
       for (std::size_t k = 0; k < nSeeds; ++k) {
         const Vec3& c = seeds[k].com;
-        in += multisphereTemplateFix(fmt::format("tpl{}", k), 1, seeds[k].ms, primeAbove(15485863 + 1000 * k),
-                                     static_cast<int>(k) + 1);
-        in += fmt::format("fix dist{} all particledistribution/discrete {} 1 tpl{} 1.0\n", k,
-                          primeAbove(32452843 + 1000 * k), k);
-        in += fmt::format("region reg{} block {} {} {} {} {} {} units box volume_limit 1e-30\n", k, num(c.x() - h),
-                          num(c.x() + h), num(c.y() - h), num(c.y() + h), num(c.z() - h), num(c.z() + h));
-        in += fmt::format("fix ins{} all insert/pack seed {} distributiontemplate dist{} insert_every once overlapcheck no "
-                          "orientation template particles_in_region 1 region reg{} ntry_mc 10000\n",
-                          k, primeAbove(49979687 + 1000 * k), k, k);
+        in += oneClumpInsertion(k, seeds[k].ms, c, h);
       }
       in += "fix ms all multisphere\n";
       step0 = 1;

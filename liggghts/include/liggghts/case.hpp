@@ -124,6 +124,15 @@ std::string oneSeedBlock(bool single, const Vec3& com, const MultisphereTemplate
 /// hostfile, allow_approx) and the model mapping (approximate, model); each rig adds its own keys.
 nlohmann::json launchJson(const LaunchOptions& o, const ModelMapping& mapping);
 
+/// A prime above `from` (LIGGGHTS wants prime random seeds above 10000).
+std::uint64_t primeAbove(std::uint64_t from);
+
+/// Clump k of a case with one multisphere template per clump (body type k + 1): its template
+/// tpl<k>, distribution dist<k>, a cube of half size `half` about its centre of mass `com`
+/// (volume_limit lowered) and an insert/pack of that one body in the template's orientation.
+/// Add "fix ms all multisphere" once after the last clump.
+std::string oneClumpInsertion(std::size_t k, const MultisphereTemplate& t, const Vec3& com, double half);
+
 /// Formats a double for an input script (round-trip precision).
 std::string num(double v);
 
