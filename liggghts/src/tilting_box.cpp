@@ -123,14 +123,6 @@ std::expected<SeedFits, std::string> fitSeeds(const DumpSnapshot& snap, const st
   return out;
 }
 
-nlohmann::json materialJson(const Material& m) {
-  return {{"density_kg_m3", m.density}, {"shear_modulus_Pa", m.shearModulus}, {"poisson", m.poisson}};
-}
-nlohmann::json interactionJson(const InteractionParams& p) {
-  return {{"restitution", p.restitution}, {"static_friction", p.staticFriction},
-          {"rolling_friction", p.rollingFriction}, {"jkr_surface_energy_J_m2", p.surfaceEnergy}};
-}
-
 }  // namespace
 
 std::expected<rigs::RigResult, std::string> TiltLiggghts::run(rigs::RunContext& ctx) {
@@ -491,8 +483,8 @@ std::expected<rigs::RigResult, std::string> TiltLiggghts::run(rigs::RunContext& 
   x["seed"] = {{"kind", seed.kind}, {"check_body", p.text("tilt.check_body")}, {"length_m", seed.length},
                {"spheres", seed.variants.front().radii.size()}};
   x["camera"] = {{"fps", ts.fps}, {"pixel_size_m", ts.pixel}};
-  x["materials"] = {{seed.material, materialJson(seedMat)}, {"soil", materialJson(soilMat)}};
-  x["interactions"] = {{seed.material + "-soil", interactionJson(seedSoil)}};
+  x["materials"] = {{seed.material, rigs::materialJson(seedMat)}, {"soil", rigs::materialJson(soilMat)}};
+  x["interactions"] = {{seed.material + "-soil", rigs::interactionJson(seedSoil)}};
   x["preset_values"] = {{"tilt.rate_deg_s", ts.rateDeg}, {"tilt.start_deg", ts.startDeg},
                         {"tilt.box_length_m", ts.boxLength}, {"tilt.box_width_m", ts.boxWidth}};
   x["detection_theory"] = rigs::tiltDetectionTheory(ts, mu);

@@ -79,14 +79,6 @@ Quat randomRotation(std::mt19937_64& rng) {
   return q;
 }
 
-nlohmann::json materialJson(const Material& m) {
-  return {{"density_kg_m3", m.density}, {"shear_modulus_Pa", m.shearModulus}, {"poisson", m.poisson}};
-}
-nlohmann::json interactionJson(const InteractionParams& p) {
-  return {{"restitution", p.restitution}, {"static_friction", p.staticFriction},
-          {"rolling_friction", p.rollingFriction}, {"jkr_surface_energy_J_m2", p.surfaceEnergy}};
-}
-
 media::Point toPoint(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
 
 }  // namespace

@@ -22,6 +22,14 @@
 
 namespace dem::rigs {
 
+nlohmann::json materialJson(const Material& m) {
+  return {{"density_kg_m3", m.density}, {"shear_modulus_Pa", m.shearModulus}, {"poisson", m.poisson}};
+}
+nlohmann::json interactionJson(const InteractionParams& p) {
+  return {{"restitution", p.restitution}, {"static_friction", p.staticFriction},
+          {"rolling_friction", p.rollingFriction}, {"jkr_surface_energy_J_m2", p.surfaceEnergy}};
+}
+
 namespace {
 
 const std::vector<std::string> cWallMaterials = {"steel", "acrylic"};

@@ -81,14 +81,6 @@ constexpr double cDeg = std::numbers::pi / 180.0;
 /// A force ratio F_t / (mu F_n) at least this is at the friction limit (round-off margin).
 constexpr double cLimit = 1.0 - 1e-4;
 
-nlohmann::json materialJson(const Material& m) {
-  return {{"density_kg_m3", m.density}, {"shear_modulus_Pa", m.shearModulus}, {"poisson", m.poisson}};
-}
-nlohmann::json interactionJson(const InteractionParams& p) {
-  return {{"restitution", p.restitution}, {"static_friction", p.staticFriction},
-          {"rolling_friction", p.rollingFriction}, {"jkr_surface_energy_J_m2", p.surfaceEnergy}};
-}
-
 /// Per-seed bookkeeping of the truth.
 struct SeedTruth {
   double gross = std::nan("");         ///< box angle when |sum Ft| / sum Fn first reached the limit (deg)

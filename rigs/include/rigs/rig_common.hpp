@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "dem/clump_template.hpp"
 #include "dem/material.hpp"
 #include "dem/settings.hpp"
@@ -44,6 +46,10 @@ ParamSchema rigBaseSchema();
 std::expected<particles::MaterialDb, std::string> loadMaterials(const ParamSet& params,
                                                                 const std::vector<std::string>& particleMaterials,
                                                                 const std::vector<std::string>& wallMaterials);
+
+/// A material and an interaction as result.json records them (SI units in the key names).
+nlohmann::json materialJson(const Material& m);
+nlohmann::json interactionJson(const InteractionParams& p);
 
 /// Adds the named materials to the world with every interaction between them (with the
 /// run's engine.rolling_model); returns name -> id.
