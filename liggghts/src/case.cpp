@@ -15,6 +15,19 @@ namespace dem::liggghts {
 
 std::string num(double v) { return fmt::format("{}", v); }
 
+std::string meshSurfaces(const std::vector<MeshWall>& meshes) {
+  std::string in;
+  for (const auto& m : meshes) in += fmt::format("fix {} all mesh/surface file {}.stl type {}\n", m.name, m.name, m.type);
+  return in;
+}
+
+std::string meshWallFix(const std::string& id, const std::string& group, const std::vector<MeshWall>& meshes,
+                        const ModelMapping& mapping) {
+  std::string names;
+  for (const auto& m : meshes) names += " " + m.name;
+  return fmt::format("fix {} {} wall/gran {} mesh n_meshes {} meshes{}\n", id, group, mapping.wallModel, meshes.size(), names);
+}
+
 std::uint64_t primeAbove(std::uint64_t from) {
   for (std::uint64_t n = from | 1u;; n += 2) {
     bool prime = n > 2;

@@ -145,8 +145,8 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
     in += materialBlock(cs->types, cs->pairs, mapping);
     in += fmt::format("timestep {}\n", num(dt));
     in += gravityFix();
-    in += "fix bed all mesh/surface file bed.stl type 2\n";
-    in += fmt::format("fix walls all wall/gran {} mesh n_meshes 1 meshes bed\n", mapping.wallModel);
+    const std::vector<MeshWall> meshes{{"bed", 2}};
+    in += meshSurfaces(meshes) + meshWallFix("walls", "all", meshes, mapping);
     MultisphereTemplate mt;
     mt.centres = bodyCoords;
     mt.radii = tpl.radii;

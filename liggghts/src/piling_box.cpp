@@ -200,17 +200,15 @@ std::expected<rigs::RigResult, std::string> PilingLiggghts::run(rigs::RunContext
     in += materialBlock(types, pairs, *mapping);
     in += fmt::format("timestep {}\n", num(dt));
     in += gravityFix();
-    in += "fix floor all mesh/surface file floor.stl type 2\n";
-    in += "fix ends all mesh/surface file ends.stl type 3\n";
-    in += fmt::format("fix sides all mesh/surface file sides.stl type {}\n", sideType);
-    in += "fix plate all mesh/surface file plate.stl type 3\n";
+    const std::vector<MeshWall> meshes{{"floor", 2}, {"ends", 3}, {"sides", sideType}, {"plate", 3}};
+    in += meshSurfaces(meshes);
     std::int64_t step0 = 0;
     if (single) {
       // Only the seeds touch the walls that matter (the bed's atoms rest on the floor, unmoved).
       in += "group seeds type 1\nfix integrate seeds nve/sphere\n";
-      in += fmt::format("fix wall seeds wall/gran {} mesh n_meshes 4 meshes floor ends sides plate\n", mapping->wallModel);
+      in += meshWallFix("wall", "seeds", meshes, *mapping);
     } else {
-      in += fmt::format("fix wall all wall/gran {} mesh n_meshes 4 meshes floor ends sides plate\n", mapping->wallModel);
+      in += meshWallFix("wall", "all", meshes, *mapping);
       // One template per seed (its own size, orientation and body type), inserted at its centre of mass.
       const double h = 1e-8;
       for (std::size_t k = 0; k < nSeeds; ++k) {

@@ -149,9 +149,8 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
     in += materialBlock(cs->types, cs->pairs, mapping);
     in += fmt::format("timestep {}\n", num(dt));
     in += gravityFix();
-    in += "fix incline all mesh/surface file incline.stl type 2\n";
-    in += "fix floor all mesh/surface file floor.stl type 2\n";
-    in += fmt::format("fix walls all wall/gran {} mesh n_meshes 2 meshes incline floor\n", mapping.wallModel);
+    const std::vector<MeshWall> meshes{{"incline", 2}, {"floor", 2}};
+    in += meshSurfaces(meshes) + meshWallFix("walls", "all", meshes, mapping);
     MultisphereTemplate mt;
     mt.centres = bodyCoords;
     mt.radii = tpl.radii;

@@ -249,9 +249,8 @@ std::expected<rigs::RigResult, std::string> TiltLiggghts::run(rigs::RunContext& 
     in += materialBlock(cs->types, cs->pairs, mapping);
     in += fmt::format("timestep {}\n", num(dt));
     in += gravityFix();
-    in += "fix bed all mesh/surface file bed.stl type 2\n";
-    in += "fix walls all mesh/surface file walls.stl type 2\n";
-    in += fmt::format("fix wall all wall/gran {} mesh n_meshes 2 meshes bed walls\n", mapping.wallModel);
+    const std::vector<MeshWall> meshes{{"bed", 2}, {"walls", 2}};
+    in += meshSurfaces(meshes) + meshWallFix("wall", "all", meshes, mapping);
     // The seeds, in layout order (atom ids in that order).
     std::int64_t step0 = 0;
     if (single) {

@@ -124,6 +124,17 @@ std::string oneSeedBlock(bool single, const Vec3& com, const MultisphereTemplate
 /// hostfile, allow_approx) and the model mapping (approximate, model); each rig adds its own keys.
 nlohmann::json launchJson(const LaunchOptions& o, const ModelMapping& mapping);
 
+/// One STL wall of a case: `fix <name> all mesh/surface file <name>.stl type <type>`.
+struct MeshWall {
+  std::string name;
+  int type = 2;  ///< atom type of the wall's material
+};
+/// The mesh/surface fixes of `meshes`.
+std::string meshSurfaces(const std::vector<MeshWall>& meshes);
+/// "fix <id> <group> wall/gran <wall model> mesh n_meshes N meshes ..." over `meshes`.
+std::string meshWallFix(const std::string& id, const std::string& group, const std::vector<MeshWall>& meshes,
+                        const ModelMapping& mapping);
+
 /// A prime above `from` (LIGGGHTS wants prime random seeds above 10000).
 std::uint64_t primeAbove(std::uint64_t from);
 
