@@ -114,7 +114,7 @@ struct WallResult {
 };
 
 /// All features of sphere s against wall wi; updates the slots of `hist`.
-inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallHistory& hist, double dt, WallResult& r,
+inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallHistory& hist, double dt, double invDt, WallResult& r,
                        std::vector<ContactEvent>* events, const double* scale = nullptr, const double* dampScale = nullptr) {
   const SphereStore& s = w.spheres;
   const WallData& wall = w.walls[wi];
@@ -164,7 +164,7 @@ inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallH
     in.rStar = R;
     in.mStar = 1.0 / s.invMass[si];
     in.dt = dt;
-    in.invDt = 1.0 / dt;
+    in.invDt = invDt;
     const double lever2 = (s.comOffset[si] + rci).squaredNorm();
     in.leverI = std::sqrt(lever2);
     in.leverJ = 0.0;
@@ -447,7 +447,7 @@ void computeContactForces(WorldImpl& w) {
       continue;  // wallCount[e] stays 0
     }
     sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
-               w.wallHistory[e], dt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
+               w.wallHistory[e], dt, invDt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
     w.wallForces.force[e] = r2.force;
     w.wallForces.torque[e] = r2.torque;
     w.wallForces.wallTorque[e] = r2.wallTorque;
