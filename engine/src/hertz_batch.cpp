@@ -1,8 +1,9 @@
 // The batched Hertz-Mindlin kernel (models/hertz_batch.hpp). One loop over the lanes, written so
 // that the compiler vectorises it (#pragma omp simd; every branch of the scalar sub-models is a
-// select here; sphere data are gathered by index inside the loop). Compiled for AVX-512, AVX2 and the x86-64 baseline, picked at load time
-// (target_clones): the same lane arithmetic (IEEE +, *, /, sqrt, no contraction into FMA) on
-// every clone, so a run's bits do not depend on the clone or on a contact's lane.
+// select here; sphere data are gathered by index inside the loop). Compiled for AVX-512, AVX2
+// and the x86-64 baseline, picked at load time (target_clones): the same lane arithmetic (IEEE
+// +, *, /, sqrt, no contraction into FMA) on every clone, so a run's bits do not depend on the
+// clone or on a contact's lane.
 #include <algorithm>
 #include <cmath>
 
