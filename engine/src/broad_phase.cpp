@@ -21,19 +21,38 @@ void updateBroadPhase(const SphereStore& s, const BodyStore& bodies, double skin
     return;
   }
   const double inflate = 0.5 * (skin + reach);
+  auto isFixed = [&](std::size_t k) { return bodies.fixed[static_cast<std::size_t>(s.body[k])] != 0; };
+  // The grid covers the moving spheres' boxes only: pairs of two fixed spheres are excluded, so a
+  // fixed sphere whose box misses that region has no pair (a large frozen bed under a small heap
+  // then costs one box test per sphere and rebuild).
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  double sumR = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
+    if (isFixed(k)) continue;
     const double r = s.radius[k] + inflate;
     lo = lo.cwiseMin(s.position[k] - Vec3::Constant(r));
     hi = hi.cwiseMax(s.position[k] + Vec3::Constant(r));
-    sumR += s.radius[k];
   }
-  const double meanR = sumR / static_cast<double>(n);
+  std::vector<std::uint8_t> binned(n, 0);
+  double sumR = 0.0;
+  std::size_t nBinned = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = s.radius[k] + inflate;
+    const Vec3& p = s.position[k];
+    if (isFixed(k) && ((p - Vec3::Constant(r)).array() > hi.array()).any()) continue;
+    if (isFixed(k) && ((p + Vec3::Constant(r)).array() < lo.array()).any()) continue;
+    binned[k] = 1;
+    sumR += s.radius[k];
+    ++nBinned;
+  }
+  if (nBinned < 2) {
+    pairs.buildIndex(n);
+    return;
+  }
+  const double meanR = sumR / static_cast<double>(nBinned);
   double h = 2.0 * meanR + skin + reach;
   const Vec3 ext = hi - lo;
   // Keep the grid at most ~8 cells per sphere (far-flung particles would otherwise blow it up).
-  const double maxCells = std::max(64.0, 8.0 * static_cast<double>(n));
+  const double maxCells = std::max(64.0, 8.0 * static_cast<double>(nBinned));
   auto cellsFor = [&](double cell) {
     return std::ceil(ext.x() / cell + 1e-9) * std::ceil(ext.y() / cell + 1e-9) * std::ceil(ext.z() / cell + 1e-9);
   };
@@ -51,6 +70,7 @@ void updateBroadPhase(const SphereStore& s, const BodyStore& bodies, double skin
   const std::size_t ncell = static_cast<std::size_t>(nx * ny * nz);
   std::vector<std::int32_t> cellStart(ncell + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {
+    if (!binned[k]) continue;
     const double r = s.radius[k] + inflate;
     const Vec3& p = s.position[k];
     Range& g = range[k];
@@ -63,14 +83,18 @@ void updateBroadPhase(const SphereStore& s, const BodyStore& bodies, double skin
   for (std::size_t c = 0; c < ncell; ++c) cellStart[c + 1] += cellStart[c];
   std::vector<std::int32_t> cellItems(static_cast<std::size_t>(cellStart[ncell]));
   {
+    // Moving spheres first in every cell, fixed ones after: the pair loop below then stops at a
+    // cell's first fixed sphere, so a large frozen bed costs its binning, not its k^2 pairs.
     std::vector<std::int32_t> fill(cellStart.begin(), cellStart.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) {
-      const Range& g = range[k];
-      for (auto z = g.z0; z <= g.z1; ++z)
-        for (auto y = g.y0; y <= g.y1; ++y)
-          for (auto x = g.x0; x <= g.x1; ++x)
-            cellItems[static_cast<std::size_t>(fill[static_cast<std::size_t>((z * ny + y) * nx + x)]++)] = static_cast<std::int32_t>(k);
-    }
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!binned[k] || isFixed(k) != (pass == 1)) continue;
+        const Range& g = range[k];
+        for (auto z = g.z0; z <= g.z1; ++z)
+          for (auto y = g.y0; y <= g.y1; ++y)
+            for (auto x = g.x0; x <= g.x1; ++x)
+              cellItems[static_cast<std::size_t>(fill[static_cast<std::size_t>((z * ny + y) * nx + x)]++)] = static_cast<std::int32_t>(k);
+      }
   }
   const int nt = std::max(1, threads);
   std::vector<std::vector<std::uint64_t>> found(static_cast<std::size_t>(nt));
@@ -86,14 +110,13 @@ void updateBroadPhase(const SphereStore& s, const BodyStore& bodies, double skin
         const auto a = static_cast<std::size_t>(cellItems[static_cast<std::size_t>(u)]);
         const Range& ga = range[a];
         const BodyIndex bodyA = s.body[a];
-        const bool fixedA = bodies.fixed[static_cast<std::size_t>(bodyA)] != 0;
+        if (isFixed(a)) break;  // the rest of the cell is fixed
         for (std::int32_t v = u + 1; v < b1; ++v) {
           const auto b = static_cast<std::size_t>(cellItems[static_cast<std::size_t>(v)]);
           const Range& gb = range[b];
           // Owner cell = lower corner of the overlap of the two cell ranges.
           if (std::max(ga.x0, gb.x0) != cx || std::max(ga.y0, gb.y0) != cy || std::max(ga.z0, gb.z0) != cz) continue;
           if (s.body[b] == bodyA) continue;
-          if (fixedA && bodies.fixed[static_cast<std::size_t>(s.body[b])] != 0) continue;
           const double cut = s.radius[a] + s.radius[b] + skin + reach;
           if ((s.position[a] - s.position[b]).squaredNorm() >= cut * cut) continue;
           const auto i = static_cast<std::uint64_t>(std::min(a, b)), j = static_cast<std::uint64_t>(std::max(a, b));
