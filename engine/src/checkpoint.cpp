@@ -104,6 +104,7 @@ std::expected<void, std::string> World::loadCheckpoint(const std::string& path) 
   }
   if (!io.ok) return std::unexpected("loadCheckpoint: '" + path + "' is truncated or corrupt");
   w.pairs.buildIndex(w.spheres.size());
+  w.liveValid = false;
   w.oldPairs = PairList{};
   w.oldHistory.clear();
   w.oldWallPairs = WallPairList{};

@@ -399,8 +399,12 @@ void computeContactForces(WorldImpl& w) {
   std::vector<ContactEvent> pairEvents;
   if (record) pairEvents.resize(np);
   PairForces& pf = w.pairForces;
+  updateLiveSets(w);
+  const std::size_t nLive = w.liveAll ? ns : w.liveSpheres.size();
+  auto liveSphere = [&](std::size_t idx) { return w.liveAll ? idx : static_cast<std::size_t>(w.liveSpheres[idx]); };
   if (nt == 1) {
-    for (std::size_t k = 0; k < ns; ++k) {
+    for (std::size_t idx = 0; idx < nLive; ++idx) {
+      const std::size_t k = liveSphere(idx);
       s.force[k].setZero();
       s.torque[k].setZero();
     }
@@ -458,8 +462,8 @@ void computeContactForces(WorldImpl& w) {
   const PairList& pl = w.pairs;
   const bool gather = nt > 1;
 #pragma omp parallel for schedule(static) num_threads(nt) if (gather)
-  for (std::int64_t ss = 0; ss < static_cast<std::int64_t>(ns); ++ss) {
-    const auto si = static_cast<std::size_t>(ss);
+  for (std::int64_t ss = 0; ss < static_cast<std::int64_t>(nLive); ++ss) {
+    const auto si = liveSphere(static_cast<std::size_t>(ss));
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     if (gather) {
       // Same order as the serial scatter: pairs with si as j come from earlier rows.
@@ -508,10 +512,11 @@ void accumulateBodyForces(WorldImpl& w) {
   SphereStore& s = w.spheres;
   BodyStore& b = w.bodies;
   const int nt = std::max(1, w.settings.threads);
-  const std::size_t nb = b.size();
+  updateLiveSets(w);
+  const std::size_t nb = w.liveAll ? b.size() : w.liveBodies.size();
 #pragma omp parallel for schedule(static) num_threads(nt) if (nb > 4096)
   for (std::int64_t bb = 0; bb < static_cast<std::int64_t>(nb); ++bb) {
-    const auto bi = static_cast<std::size_t>(bb);
+    const auto bi = w.liveAll ? static_cast<std::size_t>(bb) : static_cast<std::size_t>(w.liveBodies[static_cast<std::size_t>(bb)]);
     const auto first = static_cast<std::size_t>(b.firstSphere[bi]);
     if (b.simple[bi]) {
       b.force[bi] = s.force[first];
@@ -526,6 +531,54 @@ void accumulateBodyForces(WorldImpl& w) {
     b.force[bi] = f;
     b.torque[bi] = t;
   }
+}
+
+void updateLiveSets(WorldImpl& w) {
+  if (w.liveValid) return;
+  w.liveValid = true;
+  SphereStore& s = w.spheres;
+  BodyStore& b = w.bodies;
+  const std::size_t ns = s.size(), nb = b.size();
+  std::vector<std::uint8_t> live(ns, 0), moving(ns, 0);
+  for (std::size_t k = 0; k < ns; ++k)
+    if (!b.fixed[static_cast<std::size_t>(s.body[k])]) live[k] = moving[k] = 1;
+  for (const auto& g : w.kinematic)
+    for (BodyIndex bi : g.bodies) {
+      const auto first = static_cast<std::size_t>(b.firstSphere[static_cast<std::size_t>(bi)]);
+      for (std::size_t k = first; k < first + static_cast<std::size_t>(b.sphereCount[static_cast<std::size_t>(bi)]); ++k) moving[k] = 1;
+    }
+  for (std::size_t k = 0; k < w.pairs.size(); ++k)
+    live[static_cast<std::size_t>(w.pairs.first[k])] = live[static_cast<std::size_t>(w.pairs.second[k])] = 1;
+  for (SphereIndex k : w.wallPairs.sphere) live[static_cast<std::size_t>(k)] = 1;
+  for (const Bond& bd : w.bonds) live[static_cast<std::size_t>(bd.i)] = live[static_cast<std::size_t>(bd.j)] = 1;
+
+  w.liveSpheres.clear();
+  w.movingSpheres.clear();
+  std::vector<std::uint8_t> liveBody(nb, 0);
+  for (std::size_t k = 0; k < ns; ++k) {
+    if (moving[k]) w.movingSpheres.push_back(static_cast<std::int32_t>(k));
+    if (live[k]) {
+      w.liveSpheres.push_back(static_cast<std::int32_t>(k));
+      liveBody[static_cast<std::size_t>(s.body[k])] = 1;
+    } else {
+      s.force[k].setZero();
+      s.torque[k].setZero();
+    }
+  }
+  w.liveBodies.clear();
+  for (std::size_t k = 0; k < nb; ++k) {
+    if (liveBody[k]) {
+      w.liveBodies.push_back(static_cast<std::int32_t>(k));
+    } else {
+      b.force[k].setZero();
+      b.torque[k].setZero();
+    }
+  }
+  w.liveAll = w.liveSpheres.size() == ns;
+  w.movingAll = w.movingSpheres.size() == ns;
+  // Every index: drop the lists, the passes then run over 0..n-1 directly.
+  if (w.liveAll) w.liveSpheres = {}, w.liveBodies = {};
+  if (w.movingAll) w.movingSpheres = {};
 }
 
 }  // namespace dem

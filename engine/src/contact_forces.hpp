@@ -12,5 +12,9 @@ struct WorldImpl;
 void computeContactForces(WorldImpl& w);
 /// Body force/torque from the sphere sums: F = sum F_s, T = sum (x_s - X) x F_s + T_s.
 void accumulateBodyForces(WorldImpl& w);
+/// Recomputes the live and moving sets (WorldImpl::liveSpheres) if they are stale, and zeroes the
+/// forces of the spheres and bodies that drop out. Live: spheres of moving bodies and every
+/// sphere of a pair, wall entry or bond; moving: spheres of non-fixed and kinematic bodies.
+void updateLiveSets(WorldImpl& w);
 
 }  // namespace dem

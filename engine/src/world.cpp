@@ -220,6 +220,7 @@ void World::noteChange() {
   // Keep the dissipation counted so far across a change of the particle set or velocities.
   if (mImpl->forcesValid && mImpl->stepCount > 0) mImpl->dissipatedCarry = energy().dissipated;
   mImpl->forcesValid = false;
+  mImpl->liveValid = false;
 }
 
 BodyIndex World::addSphere(const Vec3& centre, double radius, MaterialId m, const Vec3& velocity, bool fixed) {
@@ -309,6 +310,7 @@ void World::addKinematicGroup(const std::vector<BodyIndex>& bodies, std::functio
   w.kinematic.push_back(std::move(g));
   moveKinematicBodies(w, w.time);
   w.forcesValid = false;
+  w.liveValid = false;
 }
 
 void World::setWallServo(WallIndex wi, const ServoSettings& s) {
@@ -441,6 +443,7 @@ void rebuildNeighbours(WorldImpl& w) {
   w.wallForces.torque.resize(w.wallPairs.size());
   w.wallForces.wallTorque.resize(w.wallPairs.size());
   w.positionAtBuild = w.spheres.position;
+  w.liveValid = false;
   // Reach of wall rotations: farthest corner of the particle bounding box from any wall origin.
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
   for (const auto& p : w.spheres.position) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
@@ -458,16 +461,17 @@ void rebuildNeighbours(WorldImpl& w) {
   w.times.broadPhase += since(t0);
 }
 
-bool needsRebuild(const WorldImpl& w) {
+bool needsRebuild(WorldImpl& w) {
   if (w.needRebuild) return true;
   const double half = 0.5 * w.skin;
   double maxD2 = 0.0;
-  const std::size_t n = w.spheres.size();
+  updateLiveSets(w);
+  const std::size_t n = w.movingAll ? w.spheres.size() : w.movingSpheres.size();
   const int nt = std::max(1, w.settings.threads);
   // A max is exact in any order: the same answer for every thread count.
 #pragma omp parallel for schedule(static) num_threads(nt) reduction(max : maxD2) if (nt > 1 && n > 4096)
   for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk) {
-    const auto k = static_cast<std::size_t>(kk);
+    const auto k = w.movingAll ? static_cast<std::size_t>(kk) : static_cast<std::size_t>(w.movingSpheres[static_cast<std::size_t>(kk)]);
     maxD2 = std::max(maxD2, (w.spheres.position[k] - w.positionAtBuild[k]).squaredNorm());
   }
   const double ds = std::sqrt(maxD2);

@@ -75,6 +75,12 @@ struct WorldImpl {
   std::vector<MergedContact> merged;              ///< MultiContact::Merge contacts, sorted by key
   WallPairForces wallForces;
   std::vector<Vec3> positionAtBuild;
+  // Spheres and bodies the per-step passes visit (updateLiveSets): a frozen sphere that is in no
+  // pair, wall entry or bond has zero force until the next rebuild, and one that no motion moves
+  // needs no displacement check. Empty lists with the *All flags set mean every index.
+  std::vector<std::int32_t> liveSpheres, liveBodies, movingSpheres;
+  bool liveAll = true, movingAll = true;
+  bool liveValid = false;  ///< false after a rebuild, a restart or a change of the particle set
   bool needRebuild = true;
   double skin = 0.0;
   double reach = 0.0;            ///< extra detection reach beyond touch (JKR) (unit: m)
