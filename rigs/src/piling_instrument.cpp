@@ -121,8 +121,9 @@ std::expected<PilingBed, std::string> pilingBed(const ParamSet& p, const PilingS
   PilingBed out;
   const PilingGeometry& g = s.g;
   if (s.bedKind == "frozen") {
-    progress.note(fmt::format("piling_box: settling a frozen soil bed of {} layer(s) over {:.0f} x {:.0f} mm",
-                              g.bedLayers, g.length * 1e3, g.depth * 1e3));
+    progress.note(fmt::format("piling_box: settling a frozen soil bed of {} layer(s) over {:.0f} x {:.0f} mm{}",
+                              g.bedLayers, g.length * 1e3, g.depth * 1e3,
+                              std::max(g.length, g.depth) > cBedTileMax ? fmt::format(" (in tiles of at most {:.0f} mm)", cBedTileMax * 1e3) : std::string()));
     auto b = prepareFrozenBed(Vec3(0, 0, 0), Vec3(g.length, g.depth, 0), m.soilMat, *m.db.interaction("soil", "soil"),
                               g.bedLayers, static_cast<std::uint64_t>(p.integer("run.random_seed")), threads);
     if (!b) return std::unexpected("soil bed: " + b.error());
@@ -309,6 +310,7 @@ void pilingResultExtras(RigResult& result, const PilingSettings& s, const Piling
                          {"top_m", bed.top},
                          {"surface_m", bed.bed ? bed.bed->surfaceZ : 0.0},
                          {"spheres", bed.bed ? bed.bed->centres.size() : 0},
+                         {"tiles", bed.bed ? bed.bed->tiles : 0},
                          {"settle_time_s", bed.bed ? bed.bed->settleTime : 0.0}};
   nlohmann::json mats = nlohmann::json::object(), inter = nlohmann::json::object();
   for (const auto& n : m.names) {

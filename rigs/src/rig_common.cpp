@@ -288,9 +288,12 @@ int addBedPlane(World& world, MaterialId soil, const std::string& name) {
   return world.addWall(std::move(plane));
 }
 
-std::expected<SoilBed, std::string> prepareFrozenBed(const Vec3& lo, const Vec3& hi, const Material& soil,
-                                                     const InteractionParams& soilSoil, int layers, std::uint64_t seed,
-                                                     int threads) {
+namespace {
+
+/// Settles one patch of bed over [lo, hi] (z from 0) and returns its spheres; surfaceZ unset.
+std::expected<SoilBed, std::string> settleBedPatch(const Vec3& lo, const Vec3& hi, const Material& soil,
+                                                   const InteractionParams& soilSoil, int layers, std::uint64_t seed,
+                                                   int threads) {
   // Templates: the six shapes at the middle size; sizes are drawn by volume during insertion.
   std::vector<particles::InsertionTemplate> templates;
   particles::ShapeMix mix;
@@ -360,6 +363,36 @@ std::expected<SoilBed, std::string> prepareFrozenBed(const Vec3& lo, const Vec3&
     bed.centres.push_back(v.spheres.position[i]);
     bed.radii.push_back(v.spheres.radius[i]);
   }
+  return bed;
+}
+
+}  // namespace
+
+std::expected<SoilBed, std::string> prepareFrozenBed(const Vec3& lo, const Vec3& hi, const Material& soil,
+                                                     const InteractionParams& soilSoil, int layers, std::uint64_t seed,
+                                                     int threads) {
+  // A footprint longer than cBedTileMax on a side is covered by copies of one settled tile: the
+  // settling cost stays that of one tile (a 2 m bed of 100 000 spheres would take hours), and a
+  // frozen bed only has to be a realistic surface. Copies abut at the tile's settling walls.
+  const int tilesX = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cBedTileMax - 1e-9)));
+  const int tilesY = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cBedTileMax - 1e-9)));
+  const Vec3 tile((hi.x() - lo.x()) / tilesX, (hi.y() - lo.y()) / tilesY, 0.0);
+  auto patch = settleBedPatch(lo, Vec3(lo.x() + tile.x(), lo.y() + tile.y(), hi.z()), soil, soilSoil, layers, seed, threads);
+  if (!patch) return patch;
+  SoilBed bed;
+  bed.settleTime = patch->settleTime;
+  bed.tiles = tilesX * tilesY;
+  bed.bodies = patch->bodies * static_cast<std::size_t>(bed.tiles);
+  bed.centres.reserve(patch->centres.size() * static_cast<std::size_t>(bed.tiles));
+  bed.radii.reserve(bed.centres.capacity());
+  for (int ty = 0; ty < tilesY; ++ty)
+    for (int tx = 0; tx < tilesX; ++tx) {
+      const Vec3 shift(tx * tile.x(), ty * tile.y(), 0.0);
+      for (std::size_t i = 0; i < patch->centres.size(); ++i) {
+        bed.centres.push_back(patch->centres[i] + shift);
+        bed.radii.push_back(patch->radii[i]);
+      }
+    }
   // Surface height: mean over 5 mm cells of the highest sphere top in each cell.
   const double cell = 5e-3;
   const int nx = std::max(1, static_cast<int>((hi.x() - lo.x()) / cell));

@@ -3,6 +3,7 @@
 // different random seeds give a reported SD. A small case: ~200 spheres on a plane bed.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -137,4 +138,49 @@ TEST_CASE("piling box quick preset (soybean, frozen bed): photograph and particl
   WARN("quick preset: image " << r->instrument.values[0] << " deg, particles " << r->truth.values[0] << " deg, "
                               << r->extra["replicates"][0]["seeds"] << " seeds, wall " << wall << " s");
   CHECK(std::abs(r->instrument.values[0] - r->truth.values[0]) <= 1.0);
+}
+
+TEST_CASE("A frozen bed longer than one tile is copies of one settled tile, without overlaps at the seams", "[rig][piling][bed]") {
+  auto db = particles::MaterialDb::load(SEEDLAB_SOURCE_DIR "/data/paper/materials.json");
+  REQUIRE(db.has_value());
+  const Material soil = *db->material("soil");
+  const InteractionParams soilSoil = *db->interaction("soil", "soil");
+  // 0.62 m long: three tiles of 0.2067 m (cBedTileMax = 0.3 m); 12 mm deep, one layer.
+  const double length = 0.62, depth = 0.012;
+  auto bed = prepareFrozenBed(Vec3(0, 0, 0), Vec3(length, depth, 0), soil, soilSoil, 1, 3, 1);
+  REQUIRE(bed.has_value());
+  REQUIRE(bed->tiles == 3);
+  const double tile = length / 3.0;
+  const std::size_t perTile = bed->centres.size() / 3;
+  REQUIRE(bed->centres.size() == 3 * perTile);
+  REQUIRE(perTile > 300);  // 2.4-3 mm soil over 207 x 12 mm
+  for (std::size_t i = 0; i < perTile; ++i) {
+    // Copy k is tile 0 shifted by k tile lengths along x.
+    for (std::size_t k = 1; k < 3; ++k) {
+      const Vec3 d = bed->centres[k * perTile + i] - bed->centres[i];
+      REQUIRE(d.x() == Approx(static_cast<double>(k) * tile).margin(1e-12));
+      REQUIRE(d.y() == 0.0);
+      REQUIRE(d.z() == 0.0);
+    }
+  }
+  // Every sphere lies on the footprint and above the floor (the settling walls held it).
+  double worst = 0.0;
+  for (std::size_t i = 0; i < bed->centres.size(); ++i) {
+    const Vec3& c = bed->centres[i];
+    const double r = bed->radii[i];
+    REQUIRE(c.x() - r > -0.05 * r);
+    REQUIRE(c.x() + r < length + 0.05 * r);
+    REQUIRE(c.z() - r > -0.05 * r);
+    // Across a seam, spheres of neighbouring copies may touch but not overlap more than the
+    // settled contacts inside a tile do.
+    for (std::size_t j = i + 1; j < bed->centres.size(); ++j) {
+      if (std::abs(bed->centres[j].x() - c.x()) > 7e-3 || i / perTile == j / perTile) continue;
+      const double overlap = r + bed->radii[j] - (bed->centres[j] - c).norm();
+      worst = std::max(worst, overlap / std::min(r, bed->radii[j]));
+    }
+  }
+  CHECK(worst < 0.05);
+  // The surface is that of the tile: one layer of 2.4-3 mm particles, about 3 mm high.
+  CHECK(bed->surfaceZ > 2.0e-3);
+  CHECK(bed->surfaceZ < 4.5e-3);
 }

@@ -91,10 +91,15 @@ struct SoilBed {
   std::vector<double> radii;       ///< (unit: m)
   std::size_t bodies = 0;          ///< soil particles (clumps) the spheres came from
   double settleTime = 0.0;         ///< simulated settling time (unit: s)
+  int tiles = 1;                   ///< copies of one settled tile that cover the footprint
 };
+
+/// Longest side of a bed settled in one piece (unit: m); larger footprints are tiled.
+inline constexpr double cBedTileMax = 0.3;
 
 /// Settles `layers` layers of soil particles (six shapes, 2.4-3.0 mm, normal distribution of
 /// volume) on a plane over the footprint in a world of its own and returns their final spheres.
+/// Footprints longer than cBedTileMax on a side are covered by copies of one settled tile.
 std::expected<SoilBed, std::string> prepareFrozenBed(const Vec3& lo, const Vec3& hi, const Material& soil,
                                                      const InteractionParams& soilSoil, int layers, std::uint64_t seed,
                                                      int threads);
