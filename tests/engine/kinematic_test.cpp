@@ -73,72 +73,73 @@ TEST_CASE("A particle on a moving kinematic bed is carried at the bed's speed by
   CHECK(w.energy().dissipated > -1e-9);
 }
 
+namespace {
+
+/// A fixed sphere (the paddle) driven at u along x by a kinematic group, and a free sphere of the
+/// same size 0.1 mm ahead of it; no gravity, e = 0.5, no friction.
+struct PaddleScene {
+  World w;
+  BodyIndex paddle = -1, ball = -1;
+  static constexpr double r = 0.001, u = 0.1;
+  PaddleScene() : w(settings()) {
+    const MaterialId id = w.addMaterial(materialE("soil", 1e7, 0.3, 1500));
+    InteractionParams ip;
+    ip.restitution = 0.5;
+    ip.staticFriction = 0.0;
+    w.setInteraction(id, id, ip);
+    paddle = w.addSphere(Vec3(0, 0, 0), r, id, Vec3::Zero(), true);
+    ball = w.addSphere(Vec3(2 * r + 1e-4, 0, 0), r, id);
+    w.addKinematicGroup({paddle}, [](double t) {
+      WallState st;
+      st.pose = Pose::Identity();
+      st.pose.translation() = Vec3(u * t, 0, 0);
+      st.velocity = Vec3(u, 0, 0);
+      return st;
+    });
+  }
+  static WorldSettings settings() {
+    WorldSettings s;
+    s.timeStep = 2e-6;
+    s.gravity = Vec3::Zero();
+    return s;
+  }
+  double ballVx() const { return w.view().bodies.velocity[static_cast<std::size_t>(ball)].x(); }
+};
+
+}  // namespace
+
 TEST_CASE("A kinematic paddle knocks a free sphere off at (1 + e) u and stops working once it has left", "[engine]") {
   // Collision with a body of infinite mass moving at u: the free sphere leaves at (1 + e) u, and
   // the contact dissipates 1/2 m u^2 (1 - e^2) (in the paddle's frame it arrives at u and leaves
   // at e u). After the pair has dropped out of the neighbour list the paddle exerts no force, so
   // its booked work (and with it the dissipation) must stay put while it keeps moving.
-  WorldSettings s;
-  s.timeStep = 2e-6;
-  s.gravity = Vec3::Zero();
-  World w(s);
-  const MaterialId id = w.addMaterial(materialE("soil", 1e7, 0.3, 1500));
-  InteractionParams ip;
-  ip.restitution = 0.5;
-  ip.staticFriction = 0.0;
-  w.setInteraction(id, id, ip);
-  const double r = 0.001, u = 0.1;
-  const BodyIndex paddle = w.addSphere(Vec3(0, 0, 0), r, id, Vec3::Zero(), true);
-  const BodyIndex ball = w.addSphere(Vec3(2 * r + 1e-4, 0, 0), r, id);
-  w.addKinematicGroup({paddle}, [u](double t) {
-    WallState st;
-    st.pose = Pose::Identity();
-    st.pose.translation() = Vec3(u * t, 0, 0);
-    st.velocity = Vec3(u, 0, 0);
-    return st;
-  });
-  REQUIRE(w.advance(0.01));
-  const double m = w.view().bodies.mass[static_cast<std::size_t>(ball)];
-  const double vOut = w.view().bodies.velocity[static_cast<std::size_t>(ball)].x();
+  PaddleScene sc;
+  const double u = PaddleScene::u;
+  REQUIRE(sc.w.advance(0.01));
+  const double m = sc.w.view().bodies.mass[static_cast<std::size_t>(sc.ball)];
+  const double vOut = sc.ballVx();
   CHECK(vOut == Approx(1.5 * u).epsilon(0.01));
   const double lost = 0.5 * m * u * u * (1.0 - 0.25);
-  const double d1 = w.energy().dissipated;
+  const double d1 = sc.w.energy().dissipated;
   CHECK(d1 == Approx(lost).epsilon(0.01));
   // The gap is now e u t = 0.5 mm, well beyond the skin: keep moving, nothing more is booked.
-  REQUIRE(w.advance(0.04));
-  CHECK(w.energy().dissipated == Approx(d1).epsilon(1e-9));
-  CHECK(w.view().bodies.velocity[static_cast<std::size_t>(ball)].x() == Approx(vOut).epsilon(1e-12));
+  REQUIRE(sc.w.advance(0.04));
+  CHECK(sc.w.energy().dissipated == Approx(d1).epsilon(1e-9));
+  CHECK(sc.ballVx() == Approx(vOut).epsilon(1e-12));
 }
 
 TEST_CASE("A kinematic paddle whose ball is taken away mid-contact does no more work", "[engine]") {
   // The pair vanishes with the ball (moved away by setBodyPose while pressed): the paddle, now in
   // no pair, must carry zero force, so the work booked for it stops growing.
-  WorldSettings s;
-  s.timeStep = 2e-6;
-  s.gravity = Vec3::Zero();
-  World w(s);
-  const MaterialId id = w.addMaterial(materialE("soil", 1e7, 0.3, 1500));
-  InteractionParams ip;
-  ip.restitution = 0.5;
-  w.setInteraction(id, id, ip);
-  const double r = 0.001, u = 0.1;
-  const BodyIndex paddle = w.addSphere(Vec3(0, 0, 0), r, id, Vec3::Zero(), true);
-  const BodyIndex ball = w.addSphere(Vec3(2 * r + 1e-4, 0, 0), r, id);
-  w.addKinematicGroup({paddle}, [u](double t) {
-    WallState st;
-    st.pose = Pose::Identity();
-    st.pose.translation() = Vec3(u * t, 0, 0);
-    st.velocity = Vec3(u, 0, 0);
-    return st;
-  });
+  PaddleScene sc;
+  const double u = PaddleScene::u;
   // Mid-contact: the ball is being pushed (0 < v < (1 + e) u) and the paddle has done work.
-  REQUIRE(w.advance(0.00105));
-  const double vMid = w.view().bodies.velocity[static_cast<std::size_t>(ball)].x();
-  REQUIRE(vMid > 0.05 * u);
-  REQUIRE(vMid < 1.45 * u);
-  REQUIRE(w.energy().wallWork > 0.0);
-  w.setBodyPose(ball, Vec3(1.0, 0, 0), Quat::Identity());
-  const double w0 = w.energy().wallWork;
-  REQUIRE(w.advance(0.005));
-  CHECK(w.energy().wallWork == Approx(w0).epsilon(1e-12));
+  REQUIRE(sc.w.advance(0.00105));
+  REQUIRE(sc.ballVx() > 0.05 * u);
+  REQUIRE(sc.ballVx() < 1.45 * u);
+  REQUIRE(sc.w.energy().wallWork > 0.0);
+  sc.w.setBodyPose(sc.ball, Vec3(1.0, 0, 0), Quat::Identity());
+  const double w0 = sc.w.energy().wallWork;
+  REQUIRE(sc.w.advance(0.005));
+  CHECK(sc.w.energy().wallWork == Approx(w0).epsilon(1e-12));
 }
