@@ -302,6 +302,15 @@ std::expected<std::unique_ptr<rigs::Rig>, std::string> makeLiggghtsRig(const std
   if (rig == "ramp_45") return std::make_unique<RampLiggghts>(o);
   if (rig == "tilting_box") return std::make_unique<TiltLiggghts>(o);
   if (rig == "piling_box") return std::make_unique<PilingLiggghts>(o);
+  if (rig == "direct_shear")
+    return std::unexpected(
+        "rig 'direct_shear' cannot run on --engine liggghts: its soil sample is held together by EDEM bonds and full "
+        "JKR cohesion (rigs.md 4), and LIGGGHTS 3.8 has neither (no bond model; sjkr is not JKR); a cohesionless "
+        "shear box, which it could express (fix mesh/surface/stress/servo for the platen), is not written yet");
+  if (rig == "sphere_drop")
+    return std::unexpected(
+        "rig 'sphere_drop' has no LIGGGHTS backend; the same case runs as 'seedlab run drop_tower --seed sphere "
+        "--engine liggghts'");
   return std::unexpected(fmt::format(
       "rig '{}' has no LIGGGHTS backend yet (--engine liggghts runs: drop_tower, ramp_45, tilting_box, piling_box)", rig));
 }

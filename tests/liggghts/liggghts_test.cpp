@@ -237,6 +237,10 @@ TEST_CASE("liggghts: the ramp backend is registered and refuses a frozen bed wit
   auto unknown = makeLiggghtsRig("direct_shear_box", LaunchOptions{});
   REQUIRE_FALSE(unknown);
   CHECK(unknown.error().find("ramp_45") != std::string::npos);
+  // The shear box's bonded JKR soil is what LIGGGHTS cannot express: the refusal says so.
+  auto shear = makeLiggghtsRig("direct_shear", LaunchOptions{});
+  REQUIRE_FALSE(shear);
+  CHECK(shear.error().find("bonds") != std::string::npos);
   RampLiggghts ligg(LaunchOptions{});
   auto r = runIn(ligg, rampParams({{"run.bed", "frozen"}}), "ramp_frozen");
   REQUIRE_FALSE(r);
