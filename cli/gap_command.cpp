@@ -139,6 +139,7 @@ struct DiagnoseOpts {
   int budget = 10, jobs = defaultJobs(), reps = 3, bootstrap = 200;
   std::uint64_t seed = 1;
   bool withPiling = false, withShear = false, noSurrogate = false, truth = false;
+  std::string leaveOut;  ///< held-out rig of a leave-one-rig-out check (empty: a plain diagnosis)
 };
 
 /// The lab observations of the slow rigs are set aside unless asked for.
@@ -159,6 +160,51 @@ gap::LabDataSet selectObservations(const gap::LabDataSet& lab, bool withPiling, 
     out.obs.push_back(o);
   }
   return out;
+}
+
+/// Leave-one-rig-out (docs/gap.md, withheld check): diagnose without o.leaveOut, then predict
+/// it with the selected model, the baseline as given and the baseline refitted on the rest.
+int leaveOutCommand(const DiagnoseOpts& o, const gap::Simulator& sim, const gap::EffectCatalogue& cat,
+                    const gap::LabDataSet& lab, const gap::Model& model, const gap::DiagnosisOptions& d,
+                    const gap::RigSimulatorStats& stats, std::chrono::steady_clock::time_point t0) {
+  auto r = gap::leaveOneRigOut(sim, cat, lab, model, o.leaveOut, d);
+  if (!r) return fail(cExitUsage, fmt::format("--leave-out {}: {}", o.leaveOut, r.error()));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::string effects;
+  for (const auto& e : r->effects) effects += (effects.empty() ? "" : " + ") + e;
+  if (effects.empty()) effects = "(none: the baseline refit)";
+  nlohmann::json j = {{"held_out", r->heldOut},
+                      {"effects_selected_without_it", r->effects},
+                      {"chi2_baseline", r->chi2Baseline},
+                      {"chi2_baseline_refit", r->chi2BaselineRefit},
+                      {"chi2_predicted", r->chi2Predicted},
+                      {"beats_baseline", r->beatsBaseline},
+                      {"wall_s", wall},
+                      {"rig_runs", stats.runs}};
+  std::string md = fmt::format("# Leave-one-rig-out: {}\n\nDiagnosed on the other rigs ({} simulator calls, {} rig runs, "
+                               "{:.0f} s wall); selected: {}.\n\n| model | held-out chi^2 |\n| --- | --- |\n"
+                               "| baseline as given | {:.2f} |\n| baseline refitted without {} | {:.2f} |\n"
+                               "| selected effects, fitted without {} | {:.2f} |\n\n",
+                               r->heldOut, stats.calls, stats.runs, wall, effects, r->chi2Baseline, r->heldOut,
+                               r->chi2BaselineRefit, r->heldOut, r->chi2Predicted);
+  md += "| quantity | lab | predicted | gap | implausibility |\n| --- | --- | --- | --- | --- |\n";
+  for (const auto& g : r->predicted) {
+    md += fmt::format("| {} | {:.4g} | {:.4g} | {:+.3g} ({:+.1f} %) | {:.2f} |\n", g.q.key(), g.value.lab, g.value.sim,
+                      g.value.gap, 100.0 * g.value.relative, g.value.implausibility);
+    j["predicted"].push_back({{"quantity", g.q.key()}, {"lab", g.value.lab}, {"sim", g.value.sim},
+                              {"implausibility", g.value.implausibility}});
+  }
+  md += fmt::format("\nThe prediction {} the baseline's.\n", r->beatsBaseline ? "beats" : "does not beat");
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) return fail(cExitFailed, fmt::format("{}: cannot create the folder: {}", o.out, ec.message()));
+  if (auto ok = writeText(fs::path(o.out) / "leave_one_rig_out.json", j.dump(2) + "\n"); !ok) return fail(cExitFailed, ok.error());
+  if (auto ok = writeText(fs::path(o.out) / "report.md", md); !ok) return fail(cExitFailed, ok.error());
+  std::printf("leave-one-rig-out %s: selected %s; held-out chi^2 baseline %.2f, baseline refit %.2f, prediction %.2f -> %s\n",
+              r->heldOut.c_str(), effects.c_str(), r->chi2Baseline, r->chi2BaselineRefit, r->chi2Predicted,
+              r->beatsBaseline ? "beats the baseline" : "does not beat the baseline");
+  std::printf("wall time %.0f s; report in %s/report.md\n", wall, o.out.c_str());
+  return cExitOk;
 }
 
 int diagnoseCommand(const DiagnoseOpts& o) {
@@ -201,6 +247,7 @@ int diagnoseCommand(const DiagnoseOpts& o) {
   std::printf("seedlab gap diagnose: %zu quantities, effects %s, budget %d per fit, %d sim replicates, %d jobs%s\n",
               lab.obs.size(), d.effects.empty() ? "all" : o.effects.c_str(), d.fitBudget, d.simReplicates, so.jobs,
               d.useSurrogates ? ", quadratic surrogates" : "");
+  if (!o.leaveOut.empty()) return leaveOutCommand(o, sim, *cat, lab, *model, d, *stats, t0);
   auto r = gap::diagnose(sim, *cat, lab, *model, d);
   if (!r) return fail(cExitFailed, r.error());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -379,6 +426,8 @@ void registerGapCommand(CLI::App& app) {
   dg->add_flag("--with-shear", d->withShear, "also simulate the lab's direct_shear observations (minutes per run)");
   dg->add_flag("--no-surrogate", d->noSurrogate, "fit on real rig runs only (no quadratic response surfaces)");
   dg->add_flag("--truth", d->truth, "compare the rigs' engine-state truth instead of their instrument readings");
+  dg->add_option("--leave-out", d->leaveOut,
+                 "leave-one-rig-out: diagnose without this rig, then predict it (the piling box needs --with-piling)");
   dg->callback([d] { setExitCode(diagnoseCommand(*d)); });
 
   auto bt = std::make_shared<BlindOpts>();

@@ -263,3 +263,18 @@ TEST_CASE("seedlab verify runs a case, prints the table and the summary, and wri
   CHECK(none.code == 2);
   CHECK(none.text.find("no_such_case") != std::string::npos);
 }
+
+TEST_CASE("gap diagnose --leave-out names a held-out rig the lab file lacks, and writes nothing", "[cli]") {
+  auto dir = scratch("loro");
+  fs::create_directories(dir);
+  const auto lab = (dir / "lab.json").string(), model = (dir / "naive.toml").string();
+  REQUIRE(runSeedlab("gap convert --out " + lab).code == 0);
+  REQUIRE(runSeedlab("gap baseline --lab " + lab + " --kind naive --out " + model).code == 0);
+  // The paper's lab data hold no piling angle (withheld): nothing to predict.
+  auto out = runSeedlab("gap diagnose --lab " + lab + " --model " + model + " --out " + (dir / "d").string() +
+                        " --with-piling --leave-out piling_box");
+  INFO(out.text);
+  CHECK(out.code != 0);
+  CHECK_THAT(out.text, Catch::Contains("--leave-out piling_box") && Catch::Contains("no 'piling_box' observation"));
+  CHECK_FALSE(fs::exists(dir / "d"));
+}
