@@ -30,6 +30,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr double cSlowRunLog = 20.0;  ///< rig runs longer than this get a log line of their own (unit: s)
+
 const rigs::ParamSchema& schemaOf(const std::string& rig) {
   static std::mutex m;
   static std::map<std::string, rigs::ParamSchema> cache;
@@ -297,11 +299,17 @@ std::vector<SimResult> simulate(State& st, const Model& m, const std::vector<Qua
   auto worker = [&] {
     for (std::size_t n = next.fetch_add(1); n < order.size(); n = next.fetch_add(1)) {
       const std::size_t k = order[n];
+      const auto t0 = std::chrono::steady_clock::now();
       try {
         out[k] = runOne(st, todo[k].key, todo[k].overrides);
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }
+      // A slow rig (the shear box, the piling box) gets its own line, so that a long call shows progress.
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (st.opt.log && secs > cSlowRunLog)
+        st.opt.log(fmt::format("  ran {} for {} ({} rep{}) in {:.0f} s", todo[k].key.rig, qs[todo[k].q].key(),
+                               todo[k].key.reps, todo[k].key.reps == 1 ? "" : "s", secs));
     }
   };
   const int threads = std::max(1, std::min<int>(st.opt.jobs, static_cast<int>(order.size())));
