@@ -177,8 +177,10 @@ struct Cached {
 
 // A frozen soil bed is settled once per rig run (tens of seconds): such runs keep all their
 // replicates in one run (the rig numbers replicate r with random seed + r, as a split run would).
+// The shear box prepares a fresh sample for every replicate, so its replicates run as separate
+// runs, in parallel over the jobs (same seeds, same values).
 bool batched(const std::string& rig, const nlohmann::json& over) {
-  if (rig == "piling_box" || rig == "direct_shear") return true;
+  if (rig == "piling_box") return true;
   return over.contains("run.bed") && over["run.bed"] == "frozen";
 }
 
