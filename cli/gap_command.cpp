@@ -183,9 +183,11 @@ int leaveOutCommand(const DiagnoseOpts& o, const gap::Simulator& sim, const gap:
                       {"rig_runs", stats.runs}};
   std::string md = fmt::format("# Leave-one-rig-out: {}\n\nDiagnosed on the other rigs ({} simulator calls, {} rig runs, "
                                "{:.0f} s wall); selected: {}.\n\n| model | held-out chi^2 |\n| --- | --- |\n"
-                               "| baseline as given | {:.2f} |\n| baseline refitted without {} | {:.2f} |\n"
+                               "| baseline as given | {:.2f} |\n| {} | {:.2f} |\n"
                                "| selected effects, fitted without {} | {:.2f} |\n\n",
-                               r->heldOut, stats.calls, stats.runs, wall, effects, r->chi2Baseline, r->heldOut,
+                               r->heldOut, stats.calls, stats.runs, wall, effects, r->chi2Baseline,
+                               d.refitBaseline ? fmt::format("baseline refitted without {}", r->heldOut)
+                                               : std::string("baseline refit (off: the diagnosis keeps the baseline fixed)"),
                                r->chi2BaselineRefit, r->heldOut, r->chi2Predicted);
   md += "| quantity | lab | predicted | gap | implausibility |\n| --- | --- | --- | --- | --- |\n";
   for (const auto& g : r->predicted) {
