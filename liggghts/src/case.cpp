@@ -93,6 +93,14 @@ std::expected<void, std::string> writeStl(const std::filesystem::path& path, con
   return {};
 }
 
+std::expected<void, std::string> writeScript(const std::filesystem::path& caseDir, const std::string& text) {
+  const auto path = caseDir / cScriptName;
+  std::ofstream f(path);
+  f << text;
+  if (!f) return std::unexpected(fmt::format("cannot write '{}'", path.string()));
+  return {};
+}
+
 nlohmann::json ModelMapping::toJson() const {
   return {{"pair_style", "gran " + pairStyle}, {"wall_model", wallModel}, {"approximate", approximate}, {"notes", notes}};
 }

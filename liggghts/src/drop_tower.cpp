@@ -169,13 +169,9 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
     in += "dump_modify truth sort id" + fullPrecision + "\n";
     if (!single) in += "run 1\nunfix insert\n";
     in += fmt::format("run {}\n", steps);
-    {
-      std::ofstream f(caseDir / "in.seedlab");
-      f << in;
-      if (!f) return std::unexpected(fmt::format("cannot write '{}'", (caseDir / "in.seedlab").string()));
-    }
+    if (auto ok = writeScript(caseDir, in); !ok) return std::unexpected(ok.error());
     if (ctx.stopRequested()) throw rigs::Interrupted{};
-    auto report = runCase(caseDir, "in.seedlab", mOptions, dt, tMax, *ctx.progress, ctx.stop);
+    auto report = runCase(caseDir, cScriptName, mOptions, dt, tMax, *ctx.progress, ctx.stop);
     if (!report) return std::unexpected(report.error());
     liggghtsSeconds += report->wallSeconds;
     auto truthDump = readDump(caseDir / "truth.dump");
@@ -264,7 +260,7 @@ std::expected<rigs::RigResult, std::string> DropTowerLiggghts::run(rigs::RunCont
     result.extra["replicates"].push_back(rj);
     runs.push_back({{"case", caseRel}, {"command", report->command}, {"steps", report->lastStep},
                     {"liggghts_wall_seconds", report->wallSeconds}});
-    for (const char* f : {"in.seedlab", "bed.stl", "log.liggghts", "screen.txt"})
+    for (const char* f : {cScriptName, "bed.stl", "log.liggghts", "screen.txt"})
       if (fs::exists(caseDir / f)) result.files.push_back(caseRel + "/" + f);
     // The dumps are large and fully read into result.json / trajectory.csv: not kept.
     fs::remove(caseDir / "truth.dump", ec);

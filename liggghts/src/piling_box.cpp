@@ -42,9 +42,9 @@ namespace {
 /// The frozen bed's density factor: m* = m_seed m_bed / (m_seed + m_bed) = m_seed (1 - O(1e-6)).
 constexpr double cBedDensityFactor = 1e6;
 
-/// The value after "SEEDLAB: <key> " in the screen output, or NaN.
-double screenValue(const fs::path& screen, const std::string& key) {
-  std::ifstream f(screen);
+/// The value after the last "SEEDLAB: <key> " line of the screen output, or NaN.
+double screenValue(const std::string& screen, const std::string& key) {
+  std::istringstream f(screen);
   const std::string tag = "SEEDLAB: " + key + " ";
   double out = std::nan("");
   for (std::string line; std::getline(f, line);)
@@ -284,26 +284,23 @@ std::expected<rigs::RigResult, std::string> PilingLiggghts::run(rigs::RunContext
                       fmtLine);
     in += "run 0 post no\nundump final\n";
     in += "print \"SEEDLAB: end_step ${stepnow}\"\nprint \"SEEDLAB: still ${isstill}\"\n";
-    {
-      std::ofstream f(caseDir / "in.seedlab");
-      f << in;
-      if (!f) return std::unexpected(fmt::format("cannot write '{}'", (caseDir / "in.seedlab").string()));
-    }
+    if (auto ok = writeScript(caseDir, in); !ok) return std::unexpected(ok.error());
     if (ctx.stopRequested()) throw rigs::Interrupted{};
     fs::remove(caseDir / "final.dump", ec);
     ctx.progress->note(fmt::format("piling_box --engine liggghts rep {}/{}: {} seeds, {} spheres ({} bed), dt = {:.3g} s",
                                    rep + 1, s.reps, nSeeds, sphereCount, nBed, dt));
-    auto report = runCase(caseDir, "in.seedlab", mOptions, dt, s.maxTimeS, *ctx.progress, ctx.stop);
+    auto report = runCase(caseDir, cScriptName, mOptions, dt, s.maxTimeS, *ctx.progress, ctx.stop);
     if (!report) return std::unexpected(report.error());
     liggghtsSeconds += report->wallSeconds;
-    const fs::path screen = caseDir / "screen.txt";
+    std::string screen;
     {
-      std::ifstream f(screen);
+      std::ifstream f(caseDir / "screen.txt");
       std::stringstream ss;
       ss << f.rdbuf();
-      if (ss.str().find("SEEDLAB: seed spheres left the domain") != std::string::npos)
-        return std::unexpected("piling_box --engine liggghts: seed spheres left the domain; " + report->tail);
+      screen = ss.str();
     }
+    if (screen.find("SEEDLAB: seed spheres left the domain") != std::string::npos)
+      return std::unexpected("piling_box --engine liggghts: seed spheres left the domain; " + report->tail);
     const double liftStep = screenValue(screen, "lift_step"), endStep = screenValue(screen, "end_step");
     const bool still = screenValue(screen, "still") == 1.0;
     if (!std::isfinite(liftStep))
@@ -349,7 +346,7 @@ std::expected<rigs::RigResult, std::string> PilingLiggghts::run(rigs::RunContext
       return std::unexpected(ok.error());
     runs.push_back({{"case", caseRel}, {"command", report->command}, {"steps", report->lastStep},
                     {"liggghts_wall_seconds", report->wallSeconds}});
-    for (const char* f : {"in.seedlab", "floor.stl", "ends.stl", "sides.stl", "plate.stl", "log.liggghts", "screen.txt"})
+    for (const char* f : {cScriptName, "floor.stl", "ends.stl", "sides.stl", "plate.stl", "log.liggghts", "screen.txt"})
       if (fs::exists(caseDir / f)) result.files.push_back(caseRel + "/" + f);
     fs::remove(caseDir / "final.dump", ec);  // read into the photograph, heap_profile.csv and result.json
     fs::remove(caseDir / "atoms.data", ec);  // the bed is in result.json's bed entry; the seeds are regenerated

@@ -183,13 +183,9 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
     in += fmt::format("if \"${{quiet}} >= {}\" then \"jump SELF done\"\n", quietChunks);
     in += fmt::format("if \"${{stepnow}} < {}\" then \"jump SELF chunk\"\n", steps + step0);
     in += "label done\n";
-    {
-      std::ofstream f(caseDir / "in.seedlab");
-      f << in;
-      if (!f) return std::unexpected(fmt::format("cannot write '{}'", (caseDir / "in.seedlab").string()));
-    }
+    if (auto ok = writeScript(caseDir, in); !ok) return std::unexpected(ok.error());
     if (ctx.stopRequested()) throw rigs::Interrupted{};
-    auto report = runCase(caseDir, "in.seedlab", mOptions, dt, rs.maxTime, *ctx.progress, ctx.stop);
+    auto report = runCase(caseDir, cScriptName, mOptions, dt, rs.maxTime, *ctx.progress, ctx.stop);
     if (!report) return std::unexpected(report.error());
     liggghtsSeconds += report->wallSeconds;
     auto dump = readDump(caseDir / "truth.dump");
@@ -233,7 +229,7 @@ std::expected<rigs::RigResult, std::string> RampLiggghts::run(rigs::RunContext& 
     repsJson.push_back(rj);
     runs.push_back({{"case", caseRel}, {"command", report->command}, {"steps", report->lastStep},
                     {"liggghts_wall_seconds", report->wallSeconds}});
-    for (const char* f : {"in.seedlab", "incline.stl", "floor.stl", "log.liggghts", "screen.txt"})
+    for (const char* f : {cScriptName, "incline.stl", "floor.stl", "log.liggghts", "screen.txt"})
       if (fs::exists(caseDir / f)) result.files.push_back(caseRel + "/" + f);
     fs::remove(caseDir / "truth.dump", ec);  // large, and fully read into result.json / ramp_path.csv
     if (rep == 0) firstPath = r.path;

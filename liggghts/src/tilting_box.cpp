@@ -337,14 +337,10 @@ std::expected<rigs::RigResult, std::string> TiltLiggghts::run(rigs::RunContext& 
     in += fmt::format("label slipped\nrun {} pre no post no\njump SELF done\n", tiltChunk);
     in += "label lost\nprint \"SEEDLAB: seed spheres left the domain\"\n";
     in += "label done\n";
-    {
-      std::ofstream f(caseDir / "in.seedlab");
-      f << in;
-      if (!f) return std::unexpected(fmt::format("cannot write '{}'", (caseDir / "in.seedlab").string()));
-    }
+    if (auto ok = writeScript(caseDir, in); !ok) return std::unexpected(ok.error());
     if (ctx.stopRequested()) throw rigs::Interrupted{};
     fs::remove(caseDir / "frames.dump", ec);
-    auto report = runCase(caseDir, "in.seedlab", mOptions, dt, ts.settleTime + ts.tiltTime(), *ctx.progress, ctx.stop);
+    auto report = runCase(caseDir, cScriptName, mOptions, dt, ts.settleTime + ts.tiltTime(), *ctx.progress, ctx.stop);
     if (!report) return std::unexpected(report.error());
     liggghtsSeconds += report->wallSeconds;
     if (report->tail.find("SEEDLAB: the seeds did not settle") != std::string::npos)
@@ -459,7 +455,7 @@ std::expected<rigs::RigResult, std::string> TiltLiggghts::run(rigs::RunContext& 
                                           {"seeds", seedsJson}});
     runs.push_back({{"case", caseRel}, {"command", report->command}, {"steps", report->lastStep},
                     {"liggghts_wall_seconds", report->wallSeconds}});
-    for (const char* f : {"in.seedlab", "bed.stl", "walls.stl", "log.liggghts", "screen.txt"})
+    for (const char* f : {cScriptName, "bed.stl", "walls.stl", "log.liggghts", "screen.txt"})
       if (fs::exists(caseDir / f)) result.files.push_back(caseRel + "/" + f);
     fs::remove(caseDir / "frames.dump", ec);  // fully read into result.json / tilt.csv
     fs::remove(caseDir / "placed.dump", ec);

@@ -35,6 +35,11 @@ std::vector<Triangle> box(const Vec3& centre, const Vec3& halfExtents, const Mat
 std::expected<void, std::string> writeStl(const std::filesystem::path& path, const std::string& solidName,
                                           const std::vector<Triangle>& triangles);
 
+/// The name of every case's input script in its case folder.
+inline constexpr const char* cScriptName = "in.seedlab";
+/// Writes the input script `text` as caseDir / cScriptName.
+std::expected<void, std::string> writeScript(const std::filesystem::path& caseDir, const std::string& text);
+
 /// A LIGGGHTS atom type: a material of ours.
 struct AtomType {
   std::string name;  ///< our material name ("soybean", "soil")
