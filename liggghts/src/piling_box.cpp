@@ -129,14 +129,9 @@ std::expected<rigs::RigResult, std::string> PilingLiggghts::run(rigs::RunContext
     for (const auto& sd : seeds->seeds) single = single && sd.clump.radii.size() == 1;
     singleAll = singleAll && single;
     sphereCount = nBed + seeds->spheres;
-    // Our engine's step: the fraction of the seeds' Rayleigh step, capped just below the stable
-    // limit over every sphere (World::rayleighStep: the bed's too).
+    // Our engine's step (the bed's spheres count towards the stable limit).
     const double rayleigh = rayleighTimeStep(seedMat, seeds->minRadius);
-    double dt = p.real("engine.time_step_s");
-    if (dt == 0.0) {
-      const double all = bedRayleigh > 0.0 ? std::min(rayleigh, bedRayleigh) : rayleigh;
-      dt = std::min(p.real("engine.time_step_fraction") * rayleigh, 0.99 * ws.maxStableFraction * all);
-    }
+    const double dt = rigs::pilingTimeStep(p, ws, rayleigh, bedRayleigh > 0.0 ? std::min(rayleigh, bedRayleigh) : rayleigh);
     timeStep = dt;
     rayleighSeeds = rayleigh;
 

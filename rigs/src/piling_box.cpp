@@ -138,13 +138,8 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
     const std::size_t seedCount = seeds->seeds.size();
     bool still = false;
     sphereCount = world.sphereCount();
-    // Automatic step: the fraction of the Rayleigh step of the seeds, the only moving bodies
-    // (frozen soil spheres never move), capped just below the engine's stable limit, which
-    // counts every sphere.
-    double dt = p.real("engine.time_step_s");
     const double rayleigh = rayleighTimeStep(seedMat, seedMinR);
-    if (dt == 0.0)
-      dt = std::min(p.real("engine.time_step_fraction") * rayleigh, 0.99 * ws.maxStableFraction * world.rayleighStep());
+    const double dt = pilingTimeStep(p, ws, rayleigh, world.rayleighStep());
     if (auto ok = world.setTimeStep(dt); !ok) return std::unexpected("engine.time_step_s: " + ok.error());
     timeStep = dt;
     rayleighSeeds = rayleigh;

@@ -142,6 +142,12 @@ PilingPlate pilingPlate(const PilingGeometry& g, double plateBottom) {
           Vec3(0.5 * g.plateThickness, 0.5 * g.depth + 2e-3, 0.5 * plateH)};
 }
 
+double pilingTimeStep(const ParamSet& p, const WorldSettings& ws, double seedRayleigh, double allRayleigh) {
+  const double dt = p.real("engine.time_step_s");
+  if (dt != 0.0) return dt;
+  return std::min(p.real("engine.time_step_fraction") * seedRayleigh, 0.99 * ws.maxStableFraction * allRayleigh);
+}
+
 double pilingViewHeight(const PilingGeometry& g, double plateBottom) {
   return std::min(g.height, 1.3 * (plateBottom + 2.2 * g.chargeHeight));
 }

@@ -105,6 +105,12 @@ struct PilingPlate {
 };
 PilingPlate pilingPlate(const PilingGeometry& g, double plateBottom);
 
+/// A replicate's time step (unit: s): engine.time_step_s if set, else engine.time_step_fraction of
+/// the seeds' Rayleigh step (the seeds are the only moving bodies), capped just below the engine's
+/// stable limit over every sphere; `allRayleigh` is the smallest Rayleigh step of any sphere, the
+/// frozen bed's included (World::rayleighStep).
+double pilingTimeStep(const ParamSet& p, const WorldSettings& ws, double seedRayleigh, double allRayleigh);
+
 /// Height of the front camera's view (unit: m).
 double pilingViewHeight(const PilingGeometry& g, double plateBottom);
 
