@@ -22,6 +22,7 @@
 #include "rigs/ramp_45.hpp"
 #include "rigs/tilting_box.hpp"
 #include "rigs/progress.hpp"
+#include "../rigs/rig_test_helpers.hpp"
 
 using namespace dem;
 using namespace dem::liggghts;
@@ -365,21 +366,9 @@ TEST_CASE("liggghts: a small piling case on a frozen bed runs end to end, the be
     return;
   }
   // ~160 spheres of 6 mm on a one-layer frozen bed (~1700 soil spheres) of a 140 x 18 mm box.
-  nlohmann::json o = {{"run.seed_kind", "sphere"},
-                      {"run.bed", "frozen"},
-                      {"seed.diameter_m", 0.006},
-                      {"piling.box_length_m", 0.14},
-                      {"piling.box_depth_m", 0.018},
-                      {"piling.box_height_m", 0.12},
-                      {"piling.charge_length_m", 0.045},
-                      {"piling.charge_height_m", 0.045},
-                      {"piling.rest_s", 0.1},
-                      {"piling.max_time_s", 1.0},
-                      {"interaction.sphere-sphere.rolling_friction", 0.3},
-                      {"interaction.sphere-soil.rolling_friction", 0.3}};
-  o["data.materials"] = SEEDLAB_SOURCE_DIR "/data/paper/materials.json";
-  o["video.enabled"] = false;
-  o["run.threads"] = 1;
+  nlohmann::json o = rigs::test::pilingSmallCase();
+  o["run.bed"] = "frozen";
+  o["piling.max_time_s"] = 1.0;
   auto params = rigs::resolveParams(rigs::PilingBox().schema(), o, "test");
   REQUIRE(params);
   auto made = makeLiggghtsRig("piling_box", LaunchOptions{});

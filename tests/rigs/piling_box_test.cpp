@@ -10,6 +10,7 @@
 
 #include "rigs/piling_box.hpp"
 #include "rigs/rig_common.hpp"
+#include "rig_test_helpers.hpp"
 
 using namespace dem;
 using namespace dem::rigs;
@@ -23,36 +24,11 @@ std::filesystem::path tempDir(const std::string& name) {
   return d;
 }
 
-nlohmann::json smallCase() {
-  return {{"data.materials", SEEDLAB_SOURCE_DIR "/data/paper/materials.json"},
-          {"video.enabled", false},
-          {"run.threads", 1},
-          {"run.seed_kind", "sphere"},
-          {"run.bed", "plane"},
-          {"seed.diameter_m", 0.006},
-          {"piling.box_length_m", 0.14},
-          {"piling.box_depth_m", 0.018},
-          {"piling.box_height_m", 0.12},
-          {"piling.charge_length_m", 0.045},
-          {"piling.charge_height_m", 0.045},
-          {"piling.seed_count", 0},
-          {"piling.volume_sd", 0.0},
-          {"piling.rest_s", 0.1},
-          {"piling.settle_max_s", 0.4},
-          {"piling.max_time_s", 2.0},
-          {"piling.still_speed_m_s", 0.01},
-          // Rolling resistance so that spheres can stand in a heap at all.
-          {"interaction.sphere-sphere.rolling_friction", 0.3},
-          {"interaction.sphere-soil.rolling_friction", 0.3},
-          {"interaction.sphere-sphere.static_friction", 0.6},
-          {"interaction.sphere-soil.static_friction", 0.6}};
-}
-
 }  // namespace
 
 TEST_CASE("piling box: photograph angle agrees with the particle angle within 1 degree", "[rig][piling]") {
   PilingBox rig;
-  auto o = smallCase();
+  auto o = test::pilingSmallCase();
   o["run.reps"] = 2;
   auto params = resolveParams(rig.schema(), o, "test");
   REQUIRE(params);
@@ -88,7 +64,7 @@ TEST_CASE("piling box refuses what it cannot run, naming the setting", "[rig][pi
   auto progress = Progress::silent();
   auto dir = tempDir("errors");
   {
-    auto o = smallCase();
+    auto o = test::pilingSmallCase();
     o["run.bed"] = "live";
     auto params = resolveParams(rig.schema(), o, "test");
     REQUIRE(params);
@@ -98,7 +74,7 @@ TEST_CASE("piling box refuses what it cannot run, naming the setting", "[rig][pi
     CHECK(r.error().find("run.bed") != std::string::npos);
   }
   {
-    auto o = smallCase();
+    auto o = test::pilingSmallCase();
     o["piling.charge_length_m"] = 0.13;
     auto params = resolveParams(rig.schema(), o, "test");
     REQUIRE(params);
@@ -108,7 +84,7 @@ TEST_CASE("piling box refuses what it cannot run, naming the setting", "[rig][pi
     CHECK(r.error().find("piling.charge_length_m") != std::string::npos);
   }
   {
-    auto o = smallCase();
+    auto o = test::pilingSmallCase();
     o["piling.seed_count"] = 100000;
     auto params = resolveParams(rig.schema(), o, "test");
     REQUIRE(params);

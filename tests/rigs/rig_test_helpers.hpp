@@ -39,4 +39,31 @@ std::expected<RigResult, std::string> runRig(nlohmann::json overrides, const std
   return rig.run(ctx);
 }
 
+/// A small piling box (issue 6's test case): ~160 spheres of 6 mm, rolling resistance 0.3 so that
+/// lone spheres can stand in a heap at all, a plane bed, paper materials, no video, one thread.
+inline nlohmann::json pilingSmallCase() {
+  return {{"data.materials", SEEDLAB_SOURCE_DIR "/data/paper/materials.json"},
+          {"video.enabled", false},
+          {"run.threads", 1},
+          {"run.seed_kind", "sphere"},
+          {"run.bed", "plane"},
+          {"seed.diameter_m", 0.006},
+          {"piling.box_length_m", 0.14},
+          {"piling.box_depth_m", 0.018},
+          {"piling.box_height_m", 0.12},
+          {"piling.charge_length_m", 0.045},
+          {"piling.charge_height_m", 0.045},
+          {"piling.seed_count", 0},
+          {"piling.volume_sd", 0.0},
+          {"piling.rest_s", 0.1},
+          {"piling.settle_max_s", 0.4},
+          {"piling.max_time_s", 2.0},
+          {"piling.still_speed_m_s", 0.01},
+          // Rolling resistance so that spheres can stand in a heap at all.
+          {"interaction.sphere-sphere.rolling_friction", 0.3},
+          {"interaction.sphere-soil.rolling_friction", 0.3},
+          {"interaction.sphere-sphere.static_friction", 0.6},
+          {"interaction.sphere-soil.static_friction", 0.6}};
+}
+
 }  // namespace dem::rigs::test
