@@ -27,6 +27,7 @@
 #include "gap/paper_baselines.hpp"
 #include "gap/rig_simulator.hpp"
 #include "media/plot.hpp"
+#include "rigs/rig.hpp"
 
 namespace dem::cli {
 
@@ -140,7 +141,33 @@ struct DiagnoseOpts {
   std::uint64_t seed = 1;
   bool withPiling = false, withShear = false, noSurrogate = false, truth = false;
   std::string leaveOut;  ///< held-out rig of a leave-one-rig-out check (empty: a plain diagnosis)
+  std::string predict;   ///< comma-separated rigs the lab data lack, predicted per seed of the data
 };
+
+/// The canonical quantity of each rig in `rigs` for every seed of the lab data (the shear box's
+/// for the soil). A rig the lab data already measure is refused: its gap is diagnosed, not predicted.
+std::expected<std::vector<gap::Quantity>, std::string> predictQuantities(const gap::LabDataSet& lab, const std::vector<std::string>& rigs) {
+  std::vector<std::string> seeds;
+  for (const auto& o : lab.obs)
+    if (o.q.rig != "direct_shear" && std::find(seeds.begin(), seeds.end(), o.q.seed) == seeds.end()) seeds.push_back(o.q.seed);
+  std::vector<gap::Quantity> qs;
+  for (const auto& rig : rigs) {
+    if (!rigs::findRig(rig)) {
+      std::string names;
+      for (const auto& info : rigs::rigRegistry()) names += (names.empty() ? "" : ", ") + info.name;
+      return std::unexpected(fmt::format("--predict: unknown rig '{}' (one of: {})", rig, names));
+    }
+    for (const auto& o : lab.obs)
+      if (o.q.rig == rig)
+        return std::unexpected(fmt::format("--predict {}: the lab data measure it ({}); it is diagnosed, not predicted", rig, o.q.key()));
+    if (rig == "direct_shear") {
+      qs.push_back(gap::canonicalQuantity(rig, "soil"));
+      continue;
+    }
+    for (const auto& sd : seeds) qs.push_back(gap::canonicalQuantity(rig, sd));
+  }
+  return qs;
+}
 
 /// The lab observations of the slow rigs are set aside unless asked for.
 gap::LabDataSet selectObservations(const gap::LabDataSet& lab, bool withPiling, bool withShear, std::vector<std::string>& notes) {
@@ -231,6 +258,11 @@ int diagnoseCommand(const DiagnoseOpts& o) {
   d.surrogateValidationCalls = 1;
   d.seed = o.seed;
   d.refitBaseline = false;
+  if (!o.predict.empty()) {
+    auto pq = predictQuantities(lab, splitList(o.predict));
+    if (!pq) return fail(cExitUsage, pq.error());
+    d.predictQuantities = std::move(*pq);
+  }
   // The paper's SDs are assumed (10 % of the mean); the quick presets are not the paper's rigs.
   d.discrepancyCv = 0.0;
   auto stats = std::make_shared<gap::RigSimulatorStats>();
@@ -430,6 +462,8 @@ void registerGapCommand(CLI::App& app) {
   dg->add_flag("--truth", d->truth, "compare the rigs' engine-state truth instead of their instrument readings");
   dg->add_option("--leave-out", d->leaveOut,
                  "leave-one-rig-out: diagnose without this rig, then predict it (the piling box needs --with-piling)");
+  dg->add_option("--predict", d->predict,
+                 "comma-separated rigs the lab data lack (piling_box): predicted per seed by the baseline and the selected model");
   dg->callback([d] { setExitCode(diagnoseCommand(*d)); });
 
   auto bt = std::make_shared<BlindOpts>();

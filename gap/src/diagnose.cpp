@@ -588,6 +588,12 @@ std::expected<DiagnosisResult, std::string> diagnose(const Simulator& sim, const
     }
     // How far.
     r.remaining = r.best.after.gaps;
+    if (!options.predictQuantities.empty()) {
+      const auto base = s.run(baseline, options.predictQuantities);
+      const auto sel = s.run(r.best.model, options.predictQuantities);
+      for (std::size_t i = 0; i < options.predictQuantities.size(); ++i)
+        r.predictions.push_back({options.predictQuantities[i], base[i], sel[i]});
+    }
     if (r.history.structural && options.historySamples > 0)
       r.notes.push_back(fmt::format("history matching: none of {} baseline samples has max I <= {:.1f} (best {:.2f} at "
                                     "{}): the gap is structural, not a calibration error",

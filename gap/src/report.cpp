@@ -105,6 +105,11 @@ nlohmann::json diagnosisToJson(const DiagnosisResult& r) {
   j["how_far"] = {{"chi2_before", num(r.before.total)}, {"chi2_after", num(r.best.after.total)},
                   {"explained", num(r.best.explained)}, {"explained_lo", num(r.best.explainedLo)},
                   {"explained_hi", num(r.best.explainedHi)}, {"remaining", gapsJson(r.remaining)}};
+  j["predictions"] = nlohmann::json::array();
+  for (const auto& p : r.predictions)
+    j["predictions"].push_back({{"quantity", p.q.key()}, {"unit", p.q.unit},
+                                {"baseline", {{"mean", num(p.baseline.mean)}, {"sd", num(p.baseline.sd)}, {"n", p.baseline.n}}},
+                                {"selected", {{"mean", num(p.selected.mean)}, {"sd", num(p.selected.sd)}, {"n", p.selected.n}}}});
   j["plots"] = nlohmann::json::array();
   for (const auto& p : r.plots) {
     nlohmann::json s = nlohmann::json::array();
@@ -190,6 +195,16 @@ std::string diagnosisToMarkdown(const DiagnosisResult& r) {
   for (const auto& a : r.remaining)
     if (a.value.implausibility > 3.0) remain += fmt::format("{}{} (I = {:.1f})", remain.empty() ? "" : ", ", a.q.key(), a.value.implausibility);
   md += remain.empty() ? "\nNo quantity remains implausible (I > 3).\n" : "\nStill implausible (I > 3): " + remain + ".\n";
+  if (!r.predictions.empty()) {
+    md += fmt::format("\n## Predictions (not in the lab data)\n\nThe selected model ({}) against the baseline on "
+                      "quantities the lab file does not hold: what the lab should see if the diagnosis is right.\n\n"
+                      "| quantity | baseline (mean +/- SD, n) | selected model | change |\n|---|---|---|---|\n",
+                      r.best.model.label());
+    for (const auto& p : r.predictions)
+      md += fmt::format("| {} [{}] | {:.4g} +/- {:.2g} ({}) | {:.4g} +/- {:.2g} ({}) | {:+.3g} |\n", p.q.key(), p.q.unit,
+                        p.baseline.mean, p.baseline.sd, p.baseline.n, p.selected.mean, p.selected.sd, p.selected.n,
+                        p.selected.mean - p.baseline.mean);
+  }
   if (!r.notes.empty()) {
     md += "\n## Notes\n\n";
     for (const auto& n : r.notes) md += "- " + n + "\n";

@@ -278,3 +278,21 @@ TEST_CASE("gap diagnose --leave-out names a held-out rig the lab file lacks, and
   CHECK_THAT(out.text, Catch::Contains("--leave-out piling_box") && Catch::Contains("no 'piling_box' observation"));
   CHECK_FALSE(fs::exists(dir / "d"));
 }
+
+TEST_CASE("gap diagnose --predict refuses a rig the lab data measure and an unknown rig, naming them", "[cli]") {
+  auto dir = scratch("predict");
+  fs::create_directories(dir);
+  const auto lab = (dir / "lab.json").string(), model = (dir / "naive.toml").string();
+  REQUIRE(runSeedlab("gap convert --out " + lab).code == 0);
+  REQUIRE(runSeedlab("gap baseline --lab " + lab + " --kind naive --out " + model).code == 0);
+  const std::string base = "gap diagnose --lab " + lab + " --model " + model + " --out " + (dir / "d").string();
+  auto measured = runSeedlab(base + " --predict drop_tower");
+  INFO(measured.text);
+  CHECK(measured.code == 2);
+  CHECK_THAT(measured.text, Catch::Contains("--predict drop_tower") && Catch::Contains("diagnosed, not predicted"));
+  auto unknown = runSeedlab(base + " --predict warp_tower");
+  INFO(unknown.text);
+  CHECK(unknown.code == 2);
+  CHECK_THAT(unknown.text, Catch::Contains("warp_tower") && Catch::Contains("piling_box"));
+  CHECK_FALSE(fs::exists(dir / "d"));
+}

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numeric>
 
 #include "gap/blind_test.hpp"
 #include "gap/diagnose.hpp"
@@ -242,6 +243,42 @@ TEST_CASE("leave-one-rig-out: effects found without the piling box predict it be
   CHECK(r->chi2Predicted < r->chi2Baseline);
   CHECK(leaveOneRigOut(sim, cat, lab, test::syntheticBaseline(), "sphere_drop", o).error().find("no 'sphere_drop'") !=
         std::string::npos);
+}
+
+TEST_CASE("predictions: the piling angle the lab data lack, by the baseline and by the selected model", "[gap]") {
+  const auto cat = test::syntheticCatalogue();
+  const auto sim = test::makeSyntheticSimulator(cat);
+  const Model hidden = with("multi_contact_correction", {0.9});
+  std::vector<Quantity> measured, piling;
+  for (const auto& q : test::syntheticQuantities()) (q.rig == "piling_box" ? piling : measured).push_back(q);
+  REQUIRE(piling.size() == 3);
+  const auto lab = makeLab(cat, hidden, "predict", measured);
+  auto o = options();
+  o.greedy = false;
+  o.predictQuantities = piling;
+  auto d = diagnose(sim, cat, lab, test::syntheticBaseline(), o);
+  REQUIRE(d.has_value());
+  REQUIRE(d->topEffect() == "multi_contact_correction");
+  REQUIRE(d->predictions.size() == piling.size());
+  // Independent expectation: the simulator's own piling angles of the baseline and of the hidden
+  // truth (noise-free: many replicates). The selected model's prediction lies nearer the truth.
+  const auto truth = sim(hidden, piling, 99), base = sim(test::syntheticBaseline(), piling, 99);
+  for (std::size_t i = 0; i < piling.size(); ++i) {
+    const auto& p = d->predictions[i];
+    INFO(p.q.key());
+    CHECK(p.q.key() == piling[i].key());
+    CHECK(p.baseline.n == o.simReplicates);
+    auto mean = [](const SimResult& r) { return std::accumulate(r.values.begin(), r.values.end(), 0.0) / r.values.size(); };
+    CHECK(p.baseline.mean == Approx(mean(base[i])).margin(0.5));
+    CHECK(std::abs(p.selected.mean - mean(truth[i])) < std::abs(p.baseline.mean - mean(truth[i])));
+  }
+  const auto dir = tmpDir("predict");
+  REQUIRE(writeDiagnosisReport(*d, dir).has_value());
+  std::ifstream jin(dir / "diagnosis.json");
+  CHECK(nlohmann::json::parse(jin)["predictions"].size() == piling.size());
+  std::ifstream min(dir / "diagnosis.md");
+  const std::string md((std::istreambuf_iterator<char>(min)), std::istreambuf_iterator<char>());
+  CHECK(md.find("## Predictions (not in the lab data)") != std::string::npos);
 }
 
 TEST_CASE("surrogates: fitted on a quadratic surface, validated on held-out real calls", "[gap]") {

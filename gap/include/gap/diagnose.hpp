@@ -42,6 +42,7 @@ struct DiagnosisOptions {
   double greedyMinGainPerParam = 2.0;  ///< an added effect must lower the total chi^2 by this per parameter (AIC)
   std::vector<std::string> effects;    ///< effects to try (empty: the whole catalogue)
   std::vector<Quantity> probeQuantities;  ///< extra rigs/conditions that may separate confusable effects (empty: one canonical quantity per declared rig not in the data)
+  std::vector<Quantity> predictQuantities;  ///< quantities the lab data lack (the piling angle) predicted with the baseline and the selected model
   bool parameterErrors = true; ///< compute EffectFit::paramSe
   bool useSurrogates = false;  ///< fit on quadratic surrogates of the simulator, then verify with a real run
   int surrogateValidationCalls = 4;  ///< held-out real calls per surrogate
@@ -138,6 +139,13 @@ struct PlotSpec {
   std::vector<std::pair<std::string, std::vector<double>>> series;  ///< (name, values)
 };
 
+/// A quantity the lab data do not hold, predicted by the baseline and by the selected model.
+struct Prediction {
+  Quantity q;         ///< the predicted quantity
+  SimResult baseline; ///< replicates with the baseline as given
+  SimResult selected; ///< replicates with the selected model (DiagnosisResult::best)
+};
+
 /// Everything the diagnosis finds.
 struct DiagnosisResult {
   std::string labName;             ///< LabDataSet::name
@@ -151,6 +159,7 @@ struct DiagnosisResult {
   std::vector<CombinationStep> greedySteps;  ///< greedy forward selection
   EffectFit best;                  ///< the selected model (best single effect or accepted combination)
   std::vector<QuantityGap> remaining;  ///< how far: gaps of `best` with intervals
+  std::vector<Prediction> predictions; ///< options.predictQuantities, baseline vs selected model
   std::vector<PlotSpec> plots;     ///< plot hooks
   std::vector<std::string> notes;  ///< assumptions (assumed SDs, surrogates used, ...)
   int simulatorCalls = 0;          ///< calls made in all
