@@ -139,6 +139,14 @@ std::expected<nlohmann::json, std::string> rigOverrides(const nlohmann::json& cf
   }
   if (std::find(rigs::cSeedKinds.begin(), rigs::cSeedKinds.end(), q.seed) != rigs::cSeedKinds.end() && schema.find("run.seed_kind"))
     over["run.seed_kind"] = q.seed;
+  // The shear box's quantity is the maximum shear strength at shear.report_load_kPa. The other
+  // normal loads of its Mohr-Coulomb series do not enter it (every load shears a fresh sample of
+  // the replicate's seed), so the simulator runs that load alone unless the model lists the loads.
+  if (q.rig == "direct_shear" && !over.contains("shear.normal_loads_kPa")) {
+    const nlohmann::json report = over.contains("shear.report_load_kPa") ? over["shear.report_load_kPa"]
+                                                                          : schema.find("shear.report_load_kPa")->defaultValue;
+    over["shear.normal_loads_kPa"] = nlohmann::json::array({report});
+  }
   over["run.preset"] = preset;
   over["run.threads"] = 1;
   over["run.reps"] = 1;
