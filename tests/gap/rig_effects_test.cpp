@@ -102,6 +102,21 @@ TEST_CASE("shipped catalogue: at least seven effects, each set on real settings 
     CHECK((*r)["drop.height_m"].get<double>() == Approx(0.4));
     CHECK((*r)["run.seed_kind"] == "red_bean");
   }
+  SECTION("the shear box runs its report load alone unless the model lists the loads") {
+    const auto q = canonicalQuantity("direct_shear", "soil");
+    const auto& schema = rigs::findRig("direct_shear")->make()->schema();
+    auto plain = rigOverrides(nlohmann::json::object(), q);
+    REQUIRE(plain.has_value());
+    CHECK((*plain)["shear.normal_loads_kPa"] == nlohmann::json::array({schema.find("shear.report_load_kPa")->defaultValue}));
+    auto report = rigOverrides({{"shear.report_load_kPa", 150.0}}, q);
+    REQUIRE(report.has_value());
+    CHECK((*report)["shear.normal_loads_kPa"] == nlohmann::json::array({150.0}));
+    auto listed = rigOverrides({{"shear.normal_loads_kPa", {50.0, 100.0}}}, q);
+    REQUIRE(listed.has_value());
+    CHECK((*listed)["shear.normal_loads_kPa"] == nlohmann::json::array({50.0, 100.0}));
+    // Any other rig is left alone.
+    CHECK_FALSE(rigOverrides(nlohmann::json::object(), canonicalQuantity("drop_tower", "soybean"))->contains("shear.normal_loads_kPa"));
+  }
 }
 
 TEST_CASE("air drag: the drop's impact speed and rebound apex follow the closed forms of quadratic drag", "[gap][rigs]") {
@@ -268,4 +283,28 @@ TEST_CASE("blind test on the real drop tower: hidden air drag or frame rate, nam
   CHECK(r->top1Accuracy >= 0.5);
   CHECK(r->text().find("top-1 accuracy: ") != std::string::npos);
   std::filesystem::remove_all(o.workDir);
+}
+
+TEST_CASE("an effect acts only on the rigs it declares: another rig reuses the baseline's runs", "[gap][rigs]") {
+  const auto cat = realCatalogue();
+  const EffectSpec* drag = cat.find("air_drag");
+  REQUIRE(drag);
+  REQUIRE(drag->touches("drop_tower"));
+  REQUIRE_FALSE(drag->touches("tilting_box"));
+  auto stats = std::make_shared<RigSimulatorStats>();
+  auto sim = makeRigSimulator(cat, simOptions(), stats);
+  Model base;
+  Model dragged = base;
+  dragged.effects.push_back({"air_drag", {drag->params.front().hi}});
+  const Quantity tilt = canonicalQuantity("tilting_box", "soybean");
+  const double t0 = mean(sim, base, tilt);
+  const long runs = stats->runs;
+  CHECK(mean(sim, dragged, tilt) == t0);  // the same run: served from the cache
+  CHECK(stats->runs == runs);
+  // On the rig it declares, it runs and slows the fall (a lower rebound reading or none at all).
+  const Quantity drop = canonicalQuantity("drop_tower", "soybean");
+  const double e0 = mean(sim, base, drop);
+  const long runs2 = stats->runs;
+  CHECK(mean(sim, dragged, drop) != e0);
+  CHECK(stats->runs > runs2);
 }
