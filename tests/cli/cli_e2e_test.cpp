@@ -264,15 +264,23 @@ TEST_CASE("seedlab verify runs a case, prints the table and the summary, and wri
   CHECK(none.text.find("no_such_case") != std::string::npos);
 }
 
-TEST_CASE("gap diagnose --leave-out names a held-out rig the lab file lacks, and writes nothing", "[cli]") {
-  auto dir = scratch("loro");
+namespace {
+
+/// `gap diagnose` on the paper's lab data (converted into dir) with its naive baseline, output dir/d.
+std::string paperDiagnoseCommand(const fs::path& dir) {
   fs::create_directories(dir);
   const auto lab = (dir / "lab.json").string(), model = (dir / "naive.toml").string();
   REQUIRE(runSeedlab("gap convert --out " + lab).code == 0);
   REQUIRE(runSeedlab("gap baseline --lab " + lab + " --kind naive --out " + model).code == 0);
+  return "gap diagnose --lab " + lab + " --model " + model + " --out " + (dir / "d").string();
+}
+
+}  // namespace
+
+TEST_CASE("gap diagnose --leave-out names a held-out rig the lab file lacks, and writes nothing", "[cli]") {
+  const auto dir = scratch("loro");
   // The paper's lab data hold no piling angle (withheld): nothing to predict.
-  auto out = runSeedlab("gap diagnose --lab " + lab + " --model " + model + " --out " + (dir / "d").string() +
-                        " --with-piling --leave-out piling_box");
+  auto out = runSeedlab(paperDiagnoseCommand(dir) + " --with-piling --leave-out piling_box");
   INFO(out.text);
   CHECK(out.code != 0);
   CHECK_THAT(out.text, Catch::Contains("--leave-out piling_box") && Catch::Contains("no 'piling_box' observation"));
@@ -280,12 +288,8 @@ TEST_CASE("gap diagnose --leave-out names a held-out rig the lab file lacks, and
 }
 
 TEST_CASE("gap diagnose --predict refuses a rig the lab data measure and an unknown rig, naming them", "[cli]") {
-  auto dir = scratch("predict");
-  fs::create_directories(dir);
-  const auto lab = (dir / "lab.json").string(), model = (dir / "naive.toml").string();
-  REQUIRE(runSeedlab("gap convert --out " + lab).code == 0);
-  REQUIRE(runSeedlab("gap baseline --lab " + lab + " --kind naive --out " + model).code == 0);
-  const std::string base = "gap diagnose --lab " + lab + " --model " + model + " --out " + (dir / "d").string();
+  const auto dir = scratch("predict");
+  const std::string base = paperDiagnoseCommand(dir);
   auto measured = runSeedlab(base + " --predict drop_tower");
   INFO(measured.text);
   CHECK(measured.code == 2);
