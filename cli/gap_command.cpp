@@ -147,9 +147,6 @@ struct DiagnoseOpts {
 /// The canonical quantity of each rig in `rigs` for every seed of the lab data (the shear box's
 /// for the soil). A rig the lab data already measure is refused: its gap is diagnosed, not predicted.
 std::expected<std::vector<gap::Quantity>, std::string> predictQuantities(const gap::LabDataSet& lab, const std::vector<std::string>& rigs) {
-  std::vector<std::string> seeds;
-  for (const auto& o : lab.obs)
-    if (o.q.rig != "direct_shear" && std::find(seeds.begin(), seeds.end(), o.q.seed) == seeds.end()) seeds.push_back(o.q.seed);
   std::vector<gap::Quantity> qs;
   for (const auto& rig : rigs) {
     if (!rigs::findRig(rig)) {
@@ -160,11 +157,7 @@ std::expected<std::vector<gap::Quantity>, std::string> predictQuantities(const g
     for (const auto& o : lab.obs)
       if (o.q.rig == rig)
         return std::unexpected(fmt::format("--predict {}: the lab data measure it ({}); it is diagnosed, not predicted", rig, o.q.key()));
-    if (rig == "direct_shear") {
-      qs.push_back(gap::canonicalQuantity(rig, "soil"));
-      continue;
-    }
-    for (const auto& sd : seeds) qs.push_back(gap::canonicalQuantity(rig, sd));
+    for (auto& q : gap::canonicalQuantities(lab, rig)) qs.push_back(std::move(q));
   }
   return qs;
 }

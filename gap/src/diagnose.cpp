@@ -66,6 +66,16 @@ Quantity canonicalQuantity(const std::string& rig, const std::string& seed) {
   return {rig, seed, "", "", ""};
 }
 
+std::vector<Quantity> canonicalQuantities(const LabDataSet& lab, const std::string& rig) {
+  if (rig == "direct_shear") return {canonicalQuantity(rig, "soil")};
+  std::set<std::string> seeds;
+  for (const auto& o : lab.obs)
+    if (o.q.seed != "soil") seeds.insert(o.q.seed);
+  std::vector<Quantity> qs;
+  for (const auto& sd : seeds) qs.push_back(canonicalQuantity(rig, sd));
+  return qs;
+}
+
 namespace {
 
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at) {
@@ -351,11 +361,8 @@ std::vector<ConfusablePair> findConfusable(Session& s, const std::vector<EffectF
     return refit.after.total - f.after.total > std::max(s.opt.paramPenalty, 1.0) * k;
   };
   const std::vector<SimResult>& baselineSim = refit.sim;
-  std::set<std::string> labRigs, seeds;
-  for (const auto& o : s.lab.obs) {
-    labRigs.insert(o.q.rig);
-    if (o.q.seed != "soil") seeds.insert(o.q.seed);
-  }
+  std::set<std::string> labRigs;
+  for (const auto& o : s.lab.obs) labRigs.insert(o.q.rig);
   for (std::size_t a = 0; a < ranking.size(); ++a) {
     for (std::size_t b = a + 1; b < ranking.size(); ++b) {
       const auto& fa = ranking[a];
@@ -390,12 +397,9 @@ std::vector<ConfusablePair> findConfusable(Session& s, const std::vector<EffectF
         std::set<std::string> rigs;
         for (const auto* e : {s.cat.find(p.a), s.cat.find(p.b)})
           for (const auto& r : e->rigs) rigs.insert(r);
-        for (const auto& r : rigs) {
-          if (labRigs.contains(r)) continue;
-          if (r == "direct_shear") probes.push_back(canonicalQuantity(r, "soil"));
-          else
-            for (const auto& sd : seeds) probes.push_back(canonicalQuantity(r, sd));
-        }
+        for (const auto& r : rigs)
+          if (!labRigs.contains(r))
+            for (auto& q : canonicalQuantities(s.lab, r)) probes.push_back(std::move(q));
       }
       if (!probes.empty()) {
         try {

@@ -191,6 +191,9 @@ std::expected<DiagnosisResult, std::string> diagnose(const Simulator& sim, const
 /// The canonical quantity a rig measures (restitution, static_friction, distance,
 /// peak_shear_stress, angle_of_repose) for a seed.
 Quantity canonicalQuantity(const std::string& rig, const std::string& seed);
+/// The rig's canonical quantity for every seed the lab data measure (sorted; the soil for the
+/// shear box): what a rig missing from the data would be asked to predict.
+std::vector<Quantity> canonicalQuantities(const LabDataSet& lab, const std::string& rig);
 
 /// Leave-one-rig-out check.
 struct LeaveOneRigOut {
