@@ -155,7 +155,8 @@ std::filesystem::path defaultEffectCataloguePath(const std::filesystem::path& so
   return sourceDir / "gap" / "effects.json";
 }
 
-std::expected<nlohmann::json, std::string> composeConfig(const Model& model, const EffectCatalogue& catalogue) {
+std::expected<nlohmann::json, std::string> composeConfig(const Model& model, const EffectCatalogue& catalogue,
+                                                         const std::string& rig) {
   nlohmann::json cfg = model.baseParams.is_object() ? model.baseParams : nlohmann::json::object();
   std::map<std::string, std::string> setBy;
   for (const auto& [name, values] : model.effects) {
@@ -170,6 +171,7 @@ std::expected<nlohmann::json, std::string> composeConfig(const Model& model, con
         return std::unexpected(fmt::format("model: effect '{}' param '{}' = {} is outside its prior [{}, {}] {}", name,
                                            p.key, values[i], p.lo, p.hi, p.unit));
     }
+    if (!rig.empty() && !e->touches(rig)) continue;
     for (const auto& [k, v] : e->configKeys.items()) {
       nlohmann::json val = v;
       if (v.is_string() && !v.get<std::string>().empty() && v.get<std::string>()[0] == '$') {

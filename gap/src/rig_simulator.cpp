@@ -282,17 +282,13 @@ std::vector<SimResult> simulate(State& st, const Model& m, const std::vector<Qua
   std::vector<std::vector<std::pair<Cached, std::size_t>>> got(qs.size(), std::vector<std::pair<Cached, std::size_t>>(static_cast<std::size_t>(reps)));
   std::vector<Job> todo;
   long hits = 0;
-  // An effect acts on the rigs its catalogue entry declares (EffectSpec::rigs) and on no other: a
-  // rig it does not declare runs with the model's other settings (and so hits the cache of the
-  // baseline's runs; the shear box, which no effect declares, runs once per diagnosis).
+  // Each rig gets the settings of the effects that declare it (composeConfig with the rig): a rig
+  // an effect does not declare hits the cache of the baseline's runs (the shear box, which no
+  // effect declares, runs once per diagnosis).
   std::map<std::string, nlohmann::json> cfgOfRig;
   auto configFor = [&](const std::string& rig) -> const nlohmann::json& {
     if (auto it = cfgOfRig.find(rig); it != cfgOfRig.end()) return it->second;
-    Model mr = m;
-    mr.effects.clear();
-    for (const auto& e : m.effects)
-      if (const EffectSpec* spec = st.catalogue.find(e.first); spec && spec->touches(rig)) mr.effects.push_back(e);
-    auto c = composeConfig(mr, st.catalogue);
+    auto c = composeConfig(m, st.catalogue, rig);
     if (!c) throw std::runtime_error(c.error());
     return cfgOfRig.emplace(rig, std::move(*c)).first->second;
   };

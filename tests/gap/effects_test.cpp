@@ -50,6 +50,21 @@ TEST_CASE("composeConfig substitutes parameters into the effect's config keys", 
   CHECK((*cfg)["rig.bed_particle_radius_mm"] == 1.5);
   CHECK((*cfg)["materials.seed_soil.restitution"] == 0.25);
   CHECK(m.label() == "air_drag+bed_roughness");
+  SECTION("for one rig, only the effects that declare it contribute; the baseline reaches every rig") {
+    auto drop = composeConfig(m, cat, "drop_tower");   // air drag declares the drop tower only
+    REQUIRE(drop.has_value());
+    CHECK((*drop)["engine.air_drag_cd"] == 0.8);
+    CHECK_FALSE(drop->contains("run.bed"));             // bed roughness: tilting box and ramp
+    auto tilt = composeConfig(m, cat, "tilting_box");
+    REQUIRE(tilt.has_value());
+    CHECK_FALSE(tilt->contains("engine.air_drag_cd"));
+    CHECK((*tilt)["run.bed"] == "frozen");
+    CHECK((*tilt)["materials.seed_soil.restitution"] == 0.25);
+    // A model outside the prior is refused for any rig, declared or not.
+    Model bad = test::syntheticBaseline();
+    bad.effects.push_back({"air_drag", {3.0}});
+    CHECK_FALSE(composeConfig(bad, cat, "tilting_box").has_value());
+  }
   SECTION("a value outside the prior is refused, naming the parameter and the range") {
     Model bad = test::syntheticBaseline();
     bad.effects.push_back({"air_drag", {3.0}});

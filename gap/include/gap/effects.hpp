@@ -75,7 +75,10 @@ struct Model {
 
 /// The configuration a model asks of the rigs: baseParams, then each effect's configKeys with
 /// "$key" replaced by its value. Errors on an unknown effect, a wrong number
-/// of values, a value outside the prior, or two effects setting one key differently.
-std::expected<nlohmann::json, std::string> composeConfig(const Model& model, const EffectCatalogue& catalogue);
+/// of values, a value outside the prior, or two effects setting one key differently. With `rig`
+/// given, only the effects whose catalogue entry declares that rig contribute: an effect acts on
+/// the rigs it can touch (docs/gap.md) and on no other.
+std::expected<nlohmann::json, std::string> composeConfig(const Model& model, const EffectCatalogue& catalogue,
+                                                         const std::string& rig = "");
 
 }  // namespace dem::gap
