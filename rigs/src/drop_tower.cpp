@@ -42,7 +42,9 @@ namespace dem::rigs {
 ParamSchema DropTower::schema() const {
   ParamSchema s = rigBaseSchema();
   s.real("drop.height_m", 0.2, 0.0, 5.0, "m", "drop height H1 of the seed's lowest point above the bed surface", true);
-  s.real("drop.max_time_s", 1.0, 0.0, 30.0, "s", "time limit of one replicate after release", true);
+  s.real("drop.max_time_s", 0.0, 0.0, 30.0, "s",
+         "time limit of one replicate after release (0 = automatic: the fall and the geometric series of "
+         "rebounds at the seed-soil e, plus the rest hold; at least 1 s)");
   s.real("drop.rest_speed_m_s", 0.01, 0.0, 1.0, "m/s", "the seed is at rest once its speed stays below this", true);
   s.real("drop.rest_hold_s", 0.05, 0.0, 5.0, "s", "... for this long (after the first impact)");
   s.optionalReal("drop.box_size_m", 0.0, 1.0, "m", "side of the square soil-box footprint of a frozen bed "
@@ -93,6 +95,7 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
         "replicate and the seed's rebound is read against a still surface); use run.bed = plane or frozen"));
   const double h1 = p.real("drop.height_m");
   const double fps = p.real("camera.fps");
+  double tMax = p.real("drop.max_time_s");
   const int reps = static_cast<int>(p.integer("run.reps"));
   auto ref = parseReferencePoint(p.text("camera.reference"));
   if (!ref) return std::unexpected("camera.reference: unknown '" + p.text("camera.reference") + "'");
@@ -108,6 +111,14 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
   const Material soilMat = *db->material("soil");
   const InteractionParams seedSoil = *db->interaction(seed->material, "soil");
   const InteractionParams soilSoil = *db->interaction("soil", "soil");
+  if (tMax == 0.0) {
+    // Long enough for the bounces to die out: the fall t_f, then rebounds of e^k times 2 t_f
+    // (the geometric series 2 t_f e / (1 - e)), plus the rest hold. From a tall drop a fixed 1 s
+    // ends the run during the bounces, and the rest height is then read from a frame of the
+    // second impact (H2 high by up to v dt). At least 1 s, the limit of a 0.2 m drop before.
+    const double e = std::clamp(seedSoil.restitution, 0.0, 0.95), tFall = std::sqrt(2.0 * h1 / cG);
+    tMax = std::clamp(tFall * (1.0 + 2.0 * e / (1.0 - e)) + p.real("drop.rest_hold_s") + 0.2, 1.0, 30.0);
+  }
 
   // The frozen bed: settled once per run.
   std::optional<SoilBed> bed;
@@ -143,8 +154,7 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
   if (paper)
     ctx.progress->note(fmt::format("drop_tower paper preset: {} replicate(s) of up to {:.2f} s simulated at dt = {:.3g} s "
                                    "(about {:.0f} k steps each, {:.0f} camera frames)",
-                                   reps, p.real("drop.max_time_s"), *dt, p.real("drop.max_time_s") / *dt / 1e3,
-                                   p.real("drop.max_time_s") * fps));
+                                   reps, tMax, *dt, tMax / *dt / 1e3, tMax * fps));
 
   for (int rep = 0; rep < reps; ++rep) {
     WorldSettings ws = worldSettings(p);
@@ -169,7 +179,6 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
     bool contact = false, impacted = false, leftContact = false;
     double vzPrev = 0.0, apexTruth = -1e300;
     double nextFrame = p.real("camera.phase_s");
-    const double tMax = p.real("drop.max_time_s");
     std::optional<media::Image> apexImage;
     double apexImageHeight = -1e300;
     if (rep == 0) {

@@ -110,6 +110,30 @@ TEST_CASE("drop tower: at 60 frames/s the camera misses the apex and reads e low
   }
 }
 
+TEST_CASE("drop tower: from 2 m the run lasts until the seed rests, so the camera reads H2 from the rest height",
+          "[rig][drop_tower]") {
+  // The geometric series of rebounds of e = 0.5 from 2 m lasts t_f (1 + 2e/(1-e)) = 1.9 s, more
+  // than the 1 s a 0.2 m drop needs. The camera (0.3 m of view above the bed, centroid) must see
+  // the seed at rest; its H2 then agrees with the engine's within the sampling loss and 2 pixels.
+  nlohmann::json o = sphereOnPlane();
+  o["drop.height_m"] = 2.0;
+  o["camera.reference"] = "centroid";
+  o["camera.view_height_m"] = 0.6;
+  o["camera.view_bottom_m"] = -0.01;
+  auto r = runDrop(o, "e05_2m");
+  REQUIRE(r);
+  const auto& rep = r->extra["replicates"][0];
+  const double px = r->extra["camera"]["pixel_size_m"].get<double>(), t = 1.0 / 500.0;
+  INFO("end " << rep["end_time_s"] << " s, at rest " << rep["at_rest"] << ", H2 camera " << rep["H2_instrument_mm"]
+              << " mm, truth " << rep["H2_truth_mm"] << " mm, pixel " << px * 1e3 << " mm");
+  CHECK(rep["at_rest"].get<bool>());
+  CHECK(rep["end_time_s"].get<double>() > std::sqrt(2.0 * 2.0 / cG) * (1.0 + 2.0 * 0.45 / 0.55));
+  CHECK(std::abs(rep["H2_instrument_mm"].get<double>() - rep["H2_truth_mm"].get<double>()) * 1e-3 <=
+        cG * t * t / 8.0 + 2.0 * px);
+  CHECK(std::abs(rep["rest_height_instrument_mm"].get<double>() - rep["rest_height_truth_mm"].get<double>()) * 1e-3 <=
+        2.0 * px);
+}
+
 TEST_CASE("drop tower: bad settings give clear errors", "[rig][drop_tower]") {
   auto live = runDrop({{"run.bed", "live"}}, "live");
   REQUIRE_FALSE(live);
