@@ -52,8 +52,7 @@ TEST_CASE("drop tower: a sphere with e = 0.5 on a plane reads 0.50 +/- 0.02 at 5
   const double t = 1.0 / 500.0;
   CHECK(std::abs(rep["H2_instrument_mm"].get<double>() - rep["H2_truth_mm"].get<double>()) * 1e-3 <=
         cG * t * t / 8.0 + 2.0 * px);
-  CHECK(std::filesystem::exists(std::filesystem::temp_directory_path() / "seedlab_drop_tower_test_e05_500fps" /
-                                "trajectory.csv"));
+  CHECK(std::filesystem::exists(test::runDir("drop_tower_e05_500fps") / "trajectory.csv"));
   WARN("drop tower 500 fps: e camera = " << eCam << ", e truth = " << eTruth);
 }
 

@@ -13,8 +13,13 @@
 
 namespace dem::rigs::test {
 
+/// The output folder of runRig(..., name).
+inline std::filesystem::path runDir(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("seedlab_rig_test_" + name);
+}
+
 inline std::filesystem::path tempDir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("seedlab_rig_test_" + name);
+  auto d = runDir(name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

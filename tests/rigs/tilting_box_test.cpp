@@ -64,7 +64,7 @@ TEST_CASE("tilting box: a flat clump with mu = 0.5 on a plane slips at atan(0.5)
   WARN("tilting box flat clump, 1 deg/s: theta instrument = " << thetaInst << " deg (mu = " << r->instrument.values[0]
                                                               << "), truth = " << thetaTruth << " deg, predicted lag "
                                                               << lag << " deg");
-  CHECK(std::filesystem::exists(std::filesystem::temp_directory_path() / "seedlab_tilting_box_test_clump" / "tilt.csv"));
+  CHECK(std::filesystem::exists(test::runDir("tilting_box_clump") / "tilt.csv"));
 }
 
 TEST_CASE("tilting box: the friction-limit angle does not depend on the tilt rate; the reading's lag does, as "
