@@ -312,7 +312,10 @@ struct BlindOpts {
   int draws = 20, budget = 8, jobs = defaultJobs(), labReps = 5, reps = 3;
   std::uint64_t seed = 1;
   std::string rigs = "drop_tower,tilting_box,ramp_45", seeds = "soybean", effects, out, catalogueFile;
-  double cv = 0.0;
+  std::string model;
+  std::vector<std::string> drops{"", "drop_height=400mm"};  // the drop tower's conditions in the lab design
+  std::vector<std::string> conditions;  // "RIG:key=value;key=value", appended to that rig's quantities
+  double cv = 0.01;
   bool noSurrogate = false, withPiling = false;
 };
 
@@ -323,15 +326,40 @@ int blindCommand(const BlindOpts& o) {
   auto rigNames = splitList(o.rigs);
   if (o.withPiling && std::find(rigNames.begin(), rigNames.end(), "piling_box") == rigNames.end()) rigNames.push_back("piling_box");
   gap::BlindTestOptions b;
+  if (!o.model.empty()) {
+    // The baseline both the generator and the diagnoser start from (rig settings only).
+    auto m = loadModel(o.model);
+    if (!m) return fail(cExitUsage, m.error());
+    if (!m->effects.empty()) return fail(cExitUsage, fmt::format("--model {}: the blind baseline must switch on no effects", o.model));
+    b.baseline = *m;
+  }
   for (const auto& seed : splitList(o.seeds))
     for (const auto& rig : rigNames) {
       if (rig == "piling_box" && !o.withPiling)
         return fail(cExitUsage, "--rigs: piling_box is slow (minutes per run); add --with-piling to use it");
       auto q = gap::canonicalQuantity(rig, seed);
       if (q.name.empty()) return fail(cExitUsage, fmt::format("--rigs: no quantity for rig '{}'", rig));
-      b.quantities.push_back(q);
-      if (rig == "drop_tower") b.quantities.push_back({rig, seed, "drop_height=400mm", "restitution", "1"});
+      if (rig != "drop_tower") {
+        b.quantities.push_back(q);
+        continue;
+      }
+      // The drop tower under each condition of the lab design ("" = the rig's default, 200 mm).
+      for (const auto& c : o.drops) {
+        q.condition = c;
+        b.quantities.push_back(q);
+      }
     }
+  // The lab design's fixed settings of a rig (its camera, say): part of every condition there.
+  for (const auto& c : o.conditions) {
+    const auto colon = c.find(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == c.size())
+      return fail(cExitUsage, fmt::format("--condition '{}': expected RIG:key=value[;key=value]", c));
+    const std::string rig = c.substr(0, colon), items = c.substr(colon + 1);
+    if (std::find(rigNames.begin(), rigNames.end(), rig) == rigNames.end())
+      return fail(cExitUsage, fmt::format("--condition '{}': rig '{}' is not in --rigs", c, rig));
+    for (auto& q : b.quantities)
+      if (q.rig == rig) q.condition += (q.condition.empty() ? "" : ";") + items;
+  }
   b.effects = splitList(o.effects);
   if (b.effects.empty())
     for (const auto& e : cat->effects)
@@ -470,7 +498,14 @@ void registerGapCommand(CLI::App& app) {
   bl->add_option("--jobs", bt->jobs, "concurrent rig runs");
   bl->add_option("--lab-reps", bt->labReps, "lab replicates per quantity");
   bl->add_option("--reps", bt->reps, "simulated replicates per quantity in the diagnosis");
-  bl->add_option("--cv", bt->cv, "extra measurement noise per lab replicate (CV)");
+  bl->add_option("--cv", bt->cv, "reading noise per lab replicate, CV (default 0.01; 0 leaves a single sphere's replicates identical)");
+  bl->add_option("--model", bt->model, "baseline model TOML (rig settings) of the generator and the diagnoser (default: the rigs' defaults)");
+  bl->add_option("--drop", bt->drops,
+                 "a drop tower condition of the lab design, key=value[;key=value] (repeatable; default: the rig's "
+                 "200 mm and drop_height=400mm), e.g. drop_height=2000mm or seed.orientation=fixed");
+  bl->add_option("--condition", bt->conditions,
+                 "fixed settings of one rig in the lab design, RIG:key=value[;key=value] (repeatable), e.g. "
+                 "drop_tower:camera.reference=centroid");
   bl->add_option("--out", bt->out, "folder for the lab files and blindtest.json");
   bl->add_option("--catalogue", bt->catalogueFile, "effect catalogue (default gap/effects.json)");
   bl->add_flag("--with-piling", bt->withPiling, "allow the piling box (minutes per run)");

@@ -275,6 +275,14 @@ std::string paperDiagnoseCommand(const fs::path& dir) {
   return "gap diagnose --lab " + lab + " --model " + model + " --out " + (dir / "d").string();
 }
 
+/// `seedlab ARGS` is a usage error (exit 2) whose message contains every one of `needles`.
+void checkUsageError(const std::string& args, std::initializer_list<std::string> needles) {
+  auto out = runSeedlab(args);
+  INFO("seedlab " << args << "\n" << out.text);
+  CHECK(out.code == 2);
+  for (const auto& n : needles) CHECK_THAT(out.text, Catch::Contains(n));
+}
+
 }  // namespace
 
 TEST_CASE("gap diagnose --leave-out names a held-out rig the lab file lacks, and writes nothing", "[cli]") {
@@ -290,13 +298,19 @@ TEST_CASE("gap diagnose --leave-out names a held-out rig the lab file lacks, and
 TEST_CASE("gap diagnose --predict refuses a rig the lab data measure and an unknown rig, naming them", "[cli]") {
   const auto dir = scratch("predict");
   const std::string base = paperDiagnoseCommand(dir);
-  auto measured = runSeedlab(base + " --predict drop_tower");
-  INFO(measured.text);
-  CHECK(measured.code == 2);
-  CHECK_THAT(measured.text, Catch::Contains("--predict drop_tower") && Catch::Contains("diagnosed, not predicted"));
-  auto unknown = runSeedlab(base + " --predict warp_tower");
-  INFO(unknown.text);
-  CHECK(unknown.code == 2);
-  CHECK_THAT(unknown.text, Catch::Contains("warp_tower") && Catch::Contains("piling_box"));
+  checkUsageError(base + " --predict drop_tower", {"--predict drop_tower", "diagnosed, not predicted"});
+  checkUsageError(base + " --predict warp_tower", {"warp_tower", "piling_box"});
   CHECK_FALSE(fs::exists(dir / "d"));
+}
+
+TEST_CASE("gap blindtest refuses a malformed --condition, a rig outside --rigs and a baseline with effects", "[cli]") {
+  const auto dir = scratch("blind_args");
+  const std::string base = "gap blindtest --draws 1 --rigs drop_tower --out " + (dir / "b").string();
+  checkUsageError(base + " --condition camera.reference=centroid", {"--condition 'camera.reference=centroid'", "RIG:key=value"});
+  checkUsageError(base + " --condition ramp_45:ramp.max_time_s=5", {"rig 'ramp_45' is not in --rigs"});
+  fs::create_directories(dir);
+  const auto model = dir / "with_effect.toml";
+  std::ofstream(model) << "[effects]\nair_drag = [0.9]\n";
+  checkUsageError(base + " --model " + model.string(), {model.string(), "no effects"});
+  CHECK_FALSE(fs::exists(dir / "b"));
 }

@@ -101,6 +101,17 @@ TEST_CASE("shipped catalogue: at least seven effects, each set on real settings 
     CHECK_FALSE(r->contains("camera.fps"));
     CHECK((*r)["drop.height_m"].get<double>() == Approx(0.4));
     CHECK((*r)["run.seed_kind"] == "red_bean");
+    // A lab design's camera settings ride in the condition, ';'-separated like the blind test's --condition.
+    auto cam = rigOverrides(nlohmann::json::object(),
+                            {"drop_tower", "sphere", "drop_height=2000mm;camera.reference=centroid;camera.view_height_m=0.3",
+                             "restitution", "1"});
+    REQUIRE(cam.has_value());
+    CHECK((*cam)["drop.height_m"].get<double>() == Approx(2.0));
+    CHECK((*cam)["camera.reference"] == "centroid");
+    CHECK((*cam)["camera.view_height_m"].get<double>() == Approx(0.3));
+    auto bad = rigOverrides(nlohmann::json::object(), {"drop_tower", "sphere", "ramp.length_m=0.1", "restitution", "1"});
+    REQUIRE_FALSE(bad.has_value());
+    CHECK(bad.error().find("'ramp.length_m' is not a setting of drop_tower") != std::string::npos);
   }
   SECTION("the shear box runs its report load alone unless the model lists the loads") {
     const auto q = canonicalQuantity("direct_shear", "soil");
