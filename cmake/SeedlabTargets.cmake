@@ -65,8 +65,7 @@ function(seedlab_test name)
   add_executable(${name} ${_srcs})
   target_link_libraries(${name} PRIVATE seedlab_catch_main seedlab_options ${ARG_DEPS})
   target_compile_definitions(${name} PRIVATE
-    SEEDLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    SEEDLAB_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+    SEEDLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # The sanitizer build (-O1, ASan + UBSan) runs the rig simulations 10-20x slower than Release.
   set(_timeout 600)
   if(SEEDLAB_SANITIZE)

@@ -107,7 +107,7 @@ struct Table {
 };
 
 Table readShearBbd() {
-  std::ifstream in(std::string(SEEDLAB_SHARED_DIR) + "/data/paper/shear_bbd_runs.csv");
+  std::ifstream in(std::string(SEEDLAB_SOURCE_DIR) + "/data/paper/shear_bbd_runs.csv");
   REQUIRE(in.good());
   std::string line;
   std::getline(in, line);

@@ -11,7 +11,14 @@
 using namespace dem::calib;
 
 namespace {
-const std::string cShearCsv = std::string(SEEDLAB_SHARED_DIR) + "/data/paper/shear_bbd_runs.csv";
+const std::string cShearCsv = std::string(SEEDLAB_SOURCE_DIR) + "/data/paper/shear_bbd_runs.csv";
+
+/// The shear BBD table; the test stops (rather than dereferencing an error) if it cannot be read.
+NumericTable shearTable() {
+  auto t = readNumericCsv(cShearCsv);
+  REQUIRE(t.has_value());
+  return *t;
+}
 }
 
 TEST_CASE("analyzeTable on the shear BBD: design structure and degrees of freedom", "[model]") {
@@ -65,8 +72,9 @@ TEST_CASE("analyzeDesignTable prints every section with numbers to 4 significant
   CHECK(formatFigure(3.0821e-11) == "3.082e-11");
   CHECK(formatFigure(74.1523) == "74.15");
   CHECK(formatFigure(0.0071191) == "0.007119");
-  const std::string md = writeMarkdownReport(analyzeTable(*readNumericCsv(cShearCsv), o)->analysis,
-                                             ReportContent{"Shear BBD", "tau_max_kPa", {}});
+  auto again = analyzeTable(shearTable(), o);
+  REQUIRE(again.has_value());
+  const std::string md = writeMarkdownReport(again->analysis, ReportContent{"Shear BBD", "tau_max_kPa", {}});
   CHECK(md.find("| Source | Sum of Squares | df |") != std::string::npos);
   CHECK(md.find("| Lack of Fit |") != std::string::npos);
 }
@@ -95,7 +103,7 @@ TEST_CASE("analyzeDesignTable: bad input gives errors that name the problem", "[
 TEST_CASE("JSON export carries the ANOVA rows and statistics", "[model]") {
   AnalyzeOptions o;
   o.response = "tau_max_kPa";
-  auto r = analyzeTable(*readNumericCsv(cShearCsv), o);
+  auto r = analyzeTable(shearTable(), o);
   REQUIRE(r.has_value());
   const auto j = toJson(r->analysis);
   REQUIRE(j["anova"].size() == r->analysis.anova.size());

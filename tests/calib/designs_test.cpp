@@ -270,7 +270,7 @@ TEST_CASE("The paper's Table 2 path as an explicit natural-unit design", "[model
   // BBD's low and high and No. 2 as its centre. That holds for four factors; tau_c is uneven
   // (4000, 3400, 2600: midpoint 3300, which is the centre Table 4 actually uses), so No. 2 codes
   // to (3400 - 3300) / (-700) = -1/7.
-  std::ifstream in(std::string(SEEDLAB_SHARED_DIR) + "/data/paper/shear_steepest_ascent.csv");
+  std::ifstream in(std::string(SEEDLAB_SOURCE_DIR) + "/data/paper/shear_steepest_ascent.csv");
   REQUIRE(in.good());
   std::string line;
   std::getline(in, line);

@@ -129,7 +129,7 @@ TEST_CASE("lab data errors: one clear message naming the file and the field", "[
 }
 
 TEST_CASE("converter of lab_measurements.json gives the paper's values", "[gap]") {
-  auto d = convertPaperLabData(std::filesystem::path(SEEDLAB_SHARED_DIR) / "data/paper/lab_measurements.json", 0.10);
+  auto d = convertPaperLabData(std::filesystem::path(SEEDLAB_SOURCE_DIR) / "data/paper/lab_measurements.json", 0.10);
   REQUIRE(d.has_value());
   auto get = [&](const std::string& rig, const std::string& seed, const std::string& name) -> const Observation& {
     const int i = d->find({rig, seed, "", name, ""});
@@ -178,7 +178,7 @@ TEST_CASE("default curve segments: peak of a shear curve, impact of a bounce, th
 #include "gap/paper_baselines.hpp"
 
 TEST_CASE("naive and paper-calibrated baselines of the paper's data", "[gap]") {
-  const auto file = std::filesystem::path(SEEDLAB_SHARED_DIR) / "data/paper/lab_measurements.json";
+  const auto file = std::filesystem::path(SEEDLAB_SOURCE_DIR) / "data/paper/lab_measurements.json";
   auto d = convertPaperLabData(file);
   REQUIRE(d.has_value());
   const auto naive = naiveBaseline(*d);

@@ -14,7 +14,7 @@ using nlohmann::json;
 namespace {
 
 json table6() {
-  std::ifstream in(std::string(SEEDLAB_SHARED_DIR) + "/data/paper/materials.json");
+  std::ifstream in(std::string(SEEDLAB_SOURCE_DIR) + "/data/paper/materials.json");
   return json::parse(in);
 }
 
@@ -32,7 +32,7 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 }  // namespace
 
 TEST_CASE("materials: Table 6 loads with its values", "[model]") {
-  const auto db = MaterialDb::loadDefault(SEEDLAB_SHARED_DIR);
+  const auto db = MaterialDb::loadDefault(SEEDLAB_SOURCE_DIR);
   REQUIRE(db.has_value());
   const json j = table6();
   for (const auto& [name, m] : j.at("materials").items()) {
@@ -67,7 +67,7 @@ TEST_CASE("materials: Table 6 loads with its values", "[model]") {
 }
 
 TEST_CASE("materials: walls are settings with defaults, a file's own values win", "[model]") {
-  auto db = MaterialDb::loadDefault(SEEDLAB_SHARED_DIR);
+  auto db = MaterialDb::loadDefault(SEEDLAB_SOURCE_DIR);
   REQUIRE(db.has_value());
   const std::vector<std::string> particles{"soybean", "soil"}, walls{"steel", "acrylic"};
   const auto before = db->validatePairs(particles, walls);

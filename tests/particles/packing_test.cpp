@@ -118,7 +118,7 @@ TEST_CASE("insertion: the same seed gives the same bed, another seed another", "
 }
 
 TEST_CASE("insertion: seeds with random orientation, obstacles respected", "[model]") {
-  auto cat = SeedCatalogue::loadDefault(SEEDLAB_SHARED_DIR);
+  auto cat = SeedCatalogue::loadDefault(SEEDLAB_SOURCE_DIR);
   REQUIRE(cat.has_value());
   auto variants = cat->seedVariants("kidney_bean");
   REQUIRE(variants.has_value());

@@ -18,13 +18,13 @@ using namespace dem::particles;
 namespace {
 
 SeedCatalogue catalogue() {
-  auto c = SeedCatalogue::loadDefault(SEEDLAB_SHARED_DIR);
+  auto c = SeedCatalogue::loadDefault(SEEDLAB_SOURCE_DIR);
   REQUIRE(c.has_value());
   return *c;
 }
 
 double table6Density(const std::string& kind) {
-  std::ifstream in(std::string(SEEDLAB_SHARED_DIR) + "/data/paper/materials.json");
+  std::ifstream in(std::string(SEEDLAB_SOURCE_DIR) + "/data/paper/materials.json");
   const auto j = nlohmann::json::parse(in);
   return j.at("materials").at(kind).at("density").get<double>();
 }
