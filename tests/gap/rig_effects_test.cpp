@@ -199,6 +199,28 @@ TEST_CASE("multi-contact correction brings a 9-sphere seed's rebound towards the
   CHECK(std::abs(avg - single) < std::abs(none - single));
 }
 
+TEST_CASE("size and shape spread: identical flat drops scatter, centred on the Table 1 seed", "[gap][rigs]") {
+  // Released lying flat, every replicate of the Table 1 soybean is the same drop: no scatter at
+  // all. With the spread each replicate draws a variant of other length-to-width ratio (T and
+  // L x W kept, centred on Table 1), so the rebound scatters while its mean stays near the
+  // baseline's (measured: 0.0390 +/- 0 against 0.0413 +/- 0.0046 over 6 replicates).
+  const auto cat = realCatalogue();
+  auto truth = makeRigSimulator(cat, simOptions(true));
+  Model flat;
+  flat.baseParams["seed.orientation"] = "fixed";
+  flat.baseParams["run.reps"] = 6;
+  Model spread = flat;
+  spread.effects.push_back({"size_shape_spread", {}});
+  const Quantity q{"drop_tower", "soybean", "", "restitution", "1"};
+  const auto r0 = truth(flat, {q}, 1).front(), r1 = truth(spread, {q}, 1).front();
+  INFO("Table 1 seed " << r0.mean << " +/- " << r0.sd << " (n " << r0.n << "), spread " << r1.mean << " +/- " << r1.sd
+                       << " (n " << r1.n << ")");
+  REQUIRE(r1.n == 6);
+  CHECK(r0.sd < 1e-9 * r0.mean);
+  CHECK(r1.sd > 0.05 * r0.mean);
+  CHECK(std::abs(r1.mean - r0.mean) < 0.15 * r0.mean);
+}
+
 TEST_CASE("moist adhesion lowers the rebound and raises the tilt friction", "[gap][rigs][.slow]") {
   // The drop's change is below one camera pixel of H2 at this surface energy: compared on the
   // engine-state truth.
