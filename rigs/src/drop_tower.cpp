@@ -115,7 +115,7 @@ std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
     // Long enough for the bounces to die out: the fall t_f, then rebounds of e^k times 2 t_f
     // (the geometric series 2 t_f e / (1 - e)), plus the rest hold. From a tall drop a fixed 1 s
     // ends the run during the bounces, and the rest height is then read from a frame of the
-    // second impact (H2 high by up to v dt). At least 1 s, the limit of a 0.2 m drop before.
+    // second impact (H2 off by up to v dt). At least 1 s, the limit of a 0.2 m drop before.
     const double e = std::clamp(seedSoil.restitution, 0.0, 0.95), tFall = std::sqrt(2.0 * h1 / cG);
     tMax = std::clamp(tFall * (1.0 + 2.0 * e / (1.0 - e)) + p.real("drop.rest_hold_s") + 0.2, 1.0, 30.0);
   }
