@@ -315,7 +315,7 @@ struct BlindOpts {
   std::string model;
   std::vector<std::string> drops{"", "drop_height=400mm"};  // the drop tower's conditions in the lab design
   std::vector<std::string> conditions;  // "RIG:key=value;key=value", appended to that rig's quantities
-  double cv = 0.01;
+  double cv = gap::BlindTestOptions{}.measurementCv;
   bool noSurrogate = false, withPiling = false;
 };
 
@@ -498,7 +498,8 @@ void registerGapCommand(CLI::App& app) {
   bl->add_option("--jobs", bt->jobs, "concurrent rig runs");
   bl->add_option("--lab-reps", bt->labReps, "lab replicates per quantity");
   bl->add_option("--reps", bt->reps, "simulated replicates per quantity in the diagnosis");
-  bl->add_option("--cv", bt->cv, "reading noise per lab replicate, CV (default 0.01; 0 leaves a single sphere's replicates identical)");
+  bl->add_option("--cv", bt->cv, "reading noise per lab replicate, CV (0 leaves a single sphere's replicates identical)")
+      ->capture_default_str();
   bl->add_option("--model", bt->model, "baseline model TOML (rig settings) of the generator and the diagnoser (default: the rigs' defaults)");
   bl->add_option("--drop", bt->drops,
                  "a drop tower condition of the lab design, key=value[;key=value] (repeatable; default: the rig's "

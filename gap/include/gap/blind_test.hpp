@@ -22,7 +22,10 @@ struct BlindTestOptions {
   Model baseline;                     ///< the model both sides start from (public, not hidden)
   std::vector<Quantity> quantities;   ///< what the synthetic lab measures
   int replicates = 5;                 ///< lab replicates per quantity
-  double measurementCv = 0.0;         ///< extra instrument noise per replicate, CV (unit: 1)
+  /// Reading noise added to each lab replicate, CV (unit: 1). Not 0 by default: without it a
+  /// deterministic quantity (a single sphere's drop) has identical replicates, SD 0, and a gap
+  /// that cannot be standardised, so a fit of it cannot move.
+  double measurementCv = 0.01;
   std::vector<std::string> effects;   ///< effects to draw from (empty: the whole catalogue)
   DiagnosisOptions diagnosis;         ///< the diagnoser's settings
   std::filesystem::path workDir;      ///< where lab files go (empty: a folder under the system temp dir)
