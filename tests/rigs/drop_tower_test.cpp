@@ -112,7 +112,7 @@ TEST_CASE("drop tower: at 60 frames/s the camera misses the apex and reads e low
 TEST_CASE("drop tower: from 2 m the run lasts until the seed rests, so the camera reads H2 from the rest height",
           "[rig][drop_tower]") {
   // The geometric series of rebounds of e = 0.5 from 2 m lasts t_f (1 + 2e/(1-e)) = 1.9 s, more
-  // than the 1 s a 0.2 m drop needs. The camera (0.3 m of view above the bed, centroid) must see
+  // than the 1 s a 0.2 m drop needs. The camera (0.6 m of view above the bed, centroid) must see
   // the seed at rest; its H2 then agrees with the engine's within the sampling loss and 2 pixels.
   nlohmann::json o = sphereOnPlane();
   o["drop.height_m"] = 2.0;
