@@ -43,6 +43,7 @@ struct HertzBatchData {
   const double* omegaInv = nullptr;   ///< 1/|omega|, 0 below 1e-12 rad/s
   const double* invMass = nullptr;    ///< 1 / body mass, 0 = frozen (never both of a pair)
   const double* inertia = nullptr;    ///< scalar moment for the type A cap (0 = none)
+  const std::uint8_t* simple = nullptr;  ///< 1 = a lone sphere (comOffset 0); nullptr = unknown
   const HertzParamColumns* params = nullptr;
   const double* spring = nullptr;     ///< ContactHistory array as doubles: xi of contact k at k * springStride
   int springStride = 0;

@@ -3,6 +3,8 @@
 namespace dem {
 
 void PairList::buildIndex(std::size_t sphereCount) {
+  owner.clear();
+  ownerRanges = 0;
   rowStart.assign(sphereCount + 1, 0);
   colStart.assign(sphereCount + 1, 0);
   for (std::size_t k = 0; k < first.size(); ++k) {

@@ -26,6 +26,11 @@ struct PairList {
   std::vector<std::int32_t> rowStart; ///< pairs of sphere s as i: [rowStart[s], rowStart[s+1])
   std::vector<std::int32_t> colStart; ///< pairs of sphere s as j: colPair[colStart[s] .. colStart[s+1])
   std::vector<std::int32_t> colPair;  ///< ascending pair indices
+  /// Owner of each sphere when the list is cut into `ownerRanges` contiguous ranges of pairs
+  /// (computeContactForces): the range that holds every pair of the sphere, -1 = a boundary
+  /// sphere with pairs in several ranges. Computed on first use; buildIndex() clears it.
+  std::vector<std::int16_t> owner;
+  int ownerRanges = 0;
   std::size_t size() const { return first.size(); }
   void buildIndex(std::size_t sphereCount);
 };

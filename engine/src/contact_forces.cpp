@@ -279,12 +279,13 @@ struct PairRangeSettings {
   bool merge = false;     ///< MultiContact::Merge: merged body pairs are computed elsewhere
 };
 
-/// Pairs [k0, k1) of the pair list: force on i and the torques of pair k into f/ti/tj[k - k0],
-/// act[k - k0] = 1 if it is an active contact, its event into ev[k - k0] (if ev). Touching pairs of
-/// a batchable law go through the batch kernel, the others through spherePair(). Returns the
-/// number of active contacts.
-std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Vec3* f, Vec3* ti,
-                      Vec3* tj, std::uint8_t* act, ContactEvent* ev) {
+/// Pairs [k0, k1) of the pair list: calls sink(i, j, force on i, torque on i, torque on j) for
+/// every active contact, in pair order, and writes its event into ev[k - k0] (if ev). Touching
+/// pairs of a batchable law go through the batch kernel, the others through spherePair(); a
+/// pending batch is flushed before a scalar pair so that the order holds. Returns the number of
+/// active contacts.
+template <class Sink>
+std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
   const SphereStore& s = w.spheres;
   models::HertzBatch b;
   models::HertzBatchData bd;
@@ -297,10 +298,17 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
   bd.omegaInv = s.omegaInv.data();
   bd.invMass = s.invMass.data();
   bd.inertia = s.inertia.data();
+  bd.simple = s.simple.data();
   bd.params = &w.table.columns;
   static_assert(sizeof(ContactHistory) % sizeof(double) == 0 && offsetof(ContactHistory, xi) == 0);
   bd.spring = w.history.data()->xi.data();
   bd.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+  const std::uint8_t* batchQ = w.table.batchable.data();
+  const std::size_t nMat = w.table.count;
+  const double* X = bd.position;
+  const double* R = bd.radius;
+  const double* invMass = bd.invMass;
+  const MaterialId* mat = s.material.data();
   int lanes = 0;
   std::size_t active = 0;
   auto flush = [&] {
@@ -309,10 +317,8 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
       ContactHistory& h = w.history[static_cast<std::size_t>(b.k[l])];
       h.xi = Vec3(b.xix[l], b.xiy[l], b.xiz[l]);
       h.active = 1;
-      const auto o = static_cast<std::size_t>(b.o[l]);
-      f[o] = Vec3(b.fx[l], b.fy[l], b.fz[l]);
-      ti[o] = Vec3(b.tix[l], b.tiy[l], b.tiz[l]);
-      tj[o] = Vec3(b.tjx[l], b.tjy[l], b.tjz[l]);
+      sink(static_cast<std::size_t>(b.i[l]), static_cast<std::size_t>(b.j[l]), Vec3(b.fx[l], b.fy[l], b.fz[l]),
+           Vec3(b.tix[l], b.tiy[l], b.tiz[l]), Vec3(b.tjx[l], b.tjy[l], b.tjz[l]));
     }
     if (ev) {
       for (int l = 0; l < lanes; ++l) {
@@ -333,44 +339,60 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
     active += static_cast<std::size_t>(lanes);
     lanes = 0;
   };
+  const bool batching = !rs.weighted;
   for (std::size_t k = k0; k < k1; ++k) {
-    const std::size_t o = k - k0;
-    act[o] = 0;
     const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
     if (rs.merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
-    const models::PairParams& p = w.table.at(s.material[i], s.material[j]);
-    if (!rs.weighted && models::batchable(p)) {
-      const Vec3 d = s.position[i] - s.position[j];
-      const double rsum = s.radius[i] + s.radius[j];
-      const double r2 = d.squaredNorm();
+    const std::size_t q = static_cast<std::size_t>(mat[i]) * nMat + static_cast<std::size_t>(mat[j]);
+    if (batching && batchQ[q]) {
+      const double dx = X[3 * i] - X[3 * j], dy = X[3 * i + 1] - X[3 * j + 1], dz = X[3 * i + 2] - X[3 * j + 2];
+      const double rsum = R[i] + R[j];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const bool touching = r2 < rsum * rsum;
+      // The lane is written whether or not it is kept (no branch on touching).
+      b.i[lanes] = static_cast<std::int32_t>(i);
+      b.j[lanes] = static_cast<std::int32_t>(j);
+      b.k[lanes] = static_cast<std::int32_t>(k);
+      b.o[lanes] = static_cast<std::int32_t>(k - k0);
+      b.p[lanes] = static_cast<std::int32_t>(q);
+      const bool lane = touching & (r2 > 0.0) & (invMass[i] + invMass[j] > 0.0);
+      lanes += lane ? 1 : 0;
+      // The branches below are rarely taken, so the filter runs without mispredictions.
       ContactHistory& h = w.history[k];
-      if (r2 >= rsum * rsum) {
-        if (h.active || h.touched) h.clear();
-        continue;
-      }
-      if (r2 > 0.0 && s.invMass[i] + s.invMass[j] > 0.0) {
-        act[o] = 1;
-        b.i[lanes] = static_cast<std::int32_t>(i);
-        b.j[lanes] = static_cast<std::int32_t>(j);
-        b.k[lanes] = static_cast<std::int32_t>(k);
-        b.o[lanes] = static_cast<std::int32_t>(o);
-        b.p[lanes] = static_cast<std::int32_t>(static_cast<std::size_t>(s.material[i]) * w.table.count +
-                                              static_cast<std::size_t>(s.material[j]));
-        if (++lanes == models::HertzBatch::cLanes) flush();
-        continue;
-      }
+      if (!touching & ((h.active | h.touched) != 0)) h.clear();  // a contact that just ended
+      if (lanes == models::HertzBatch::cLanes) flush();
+      if (lane | !touching) continue;
+      // Touching but not for the batch (coincident centres, two frozen bodies): scalar path.
     }
+    if (lanes > 0) flush();
     PairResult r;
     const double sc = rs.weighted ? w.pairScale[k] : 1.0, dsc = rs.weighted ? w.pairDampScale[k] : 1.0;
-    if (!spherePair(w, i, j, w.history[k], rs.dt, rs.invDt, r, ev ? &ev[o] : nullptr, sc, dsc)) continue;
-    act[o] = 1;
+    if (!spherePair(w, i, j, w.history[k], rs.dt, rs.invDt, r, ev ? &ev[k - k0] : nullptr, sc, dsc)) continue;
     ++active;
-    f[o] = r.force;
-    ti[o] = r.torqueI;
-    tj[o] = r.torqueJ;
+    sink(i, j, r.force, r.torqueI, r.torqueJ);
   }
   if (lanes > 0) flush();
   return active;
+}
+
+/// PairList::owner for `ranges` contiguous pair ranges [np t / ranges, np (t + 1) / ranges).
+void updatePairOwners(PairList& pl, std::size_t ns, int ranges) {
+  if (pl.ownerRanges == ranges && pl.owner.size() == ns) return;
+  const std::size_t np = pl.size();
+  std::vector<std::size_t> bound(static_cast<std::size_t>(ranges) + 1);
+  for (std::size_t t = 0; t <= static_cast<std::size_t>(ranges); ++t) bound[t] = np * t / static_cast<std::size_t>(ranges);
+  pl.owner.assign(ns, -1);
+  for (std::size_t si = 0; si < ns; ++si) {
+    const auto r0 = static_cast<std::size_t>(pl.rowStart[si]), r1 = static_cast<std::size_t>(pl.rowStart[si + 1]);
+    const auto c0 = static_cast<std::size_t>(pl.colStart[si]), c1 = static_cast<std::size_t>(pl.colStart[si + 1]);
+    if (r0 == r1 && c0 == c1) continue;
+    // colPair is ascending and every pair with si as j comes before those with si as i.
+    const std::size_t kMin = c0 < c1 ? static_cast<std::size_t>(pl.colPair[c0]) : r0;
+    const std::size_t kMax = r0 < r1 ? r1 - 1 : static_cast<std::size_t>(pl.colPair[c1 - 1]);
+    const auto t = static_cast<std::size_t>(std::upper_bound(bound.begin(), bound.end(), kMin) - bound.begin()) - 1;
+    if (kMax < bound[t + 1]) pl.owner[si] = static_cast<std::int16_t>(t);
+  }
+  pl.ownerRanges = ranges;
 }
 
 }  // namespace
@@ -393,50 +415,54 @@ void computeContactForces(WorldImpl& w) {
   auto wdp = [&](std::size_t e) { return weighted ? &w.wallDampScale[e * cMaxWallFeatures] : nullptr; };
   const PairRangeSettings rs{dt, invDt, weighted, merge};
 
-  // Sphere-sphere pairs. One thread: windows of pairs scattered onto the spheres in pair order.
-  // Several: every pair's result stored, then gathered per sphere in the same order, so the sums
-  // (and the bits) do not depend on the thread count.
+  // Sphere-sphere pairs. The pair list is cut into one contiguous range per thread; each range
+  // adds its pairs' results in pair order to the spheres it owns
+  // (PairList::owner). The results for boundary spheres are held back and added after, range by
+  // range. Every sphere thus sums its contacts in pair order, so the bits do not depend on the
+  // thread count, and no per-pair result array is kept.
   std::vector<ContactEvent> pairEvents;
   if (record) pairEvents.resize(np);
-  PairForces& pf = w.pairForces;
   updateLiveSets(w);
   const std::size_t nLive = w.liveAll ? ns : w.liveSpheres.size();
   auto liveSphere = [&](std::size_t idx) { return w.liveAll ? idx : static_cast<std::size_t>(w.liveSpheres[idx]); };
-  if (nt == 1) {
-    for (std::size_t idx = 0; idx < nLive; ++idx) {
-      const std::size_t k = liveSphere(idx);
-      s.force[k].setZero();
-      s.torque[k].setZero();
-    }
-    constexpr std::size_t cWindow = 256;
-    Vec3 f[cWindow], ti[cWindow], tj[cWindow];
-    std::uint8_t act[cWindow];
-    for (std::size_t k0 = 0; k0 < np; k0 += cWindow) {
-      const std::size_t k1 = std::min(np, k0 + cWindow);
-      active += pairRange(w, rs, k0, k1, f, ti, tj, act, record ? &pairEvents[k0] : nullptr);
-      for (std::size_t k = k0; k < k1; ++k) {
-        if (!act[k - k0]) continue;
-        const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
-        s.force[i] += f[k - k0];
-        s.torque[i] += ti[k - k0];
-        s.force[j] -= f[k - k0];
-        s.torque[j] += tj[k - k0];
-      }
-    }
-  } else {
-    pf.force.resize(np);
-    pf.torqueI.resize(np);
-    pf.torqueJ.resize(np);
-    pf.active.resize(np);
-    constexpr std::size_t cChunk = 1024;
-    const auto chunks = static_cast<std::int64_t>((np + cChunk - 1) / cChunk);
-#pragma omp parallel for schedule(static) num_threads(nt) reduction(+ : active)
-    for (std::int64_t c = 0; c < chunks; ++c) {
-      const std::size_t k0 = static_cast<std::size_t>(c) * cChunk, k1 = std::min(np, k0 + cChunk);
-      active += pairRange(w, rs, k0, k1, &pf.force[k0], &pf.torqueI[k0], &pf.torqueJ[k0], &pf.active[k0],
-                          record ? &pairEvents[k0] : nullptr);
-    }
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1 && nLive > 4096)
+  for (std::int64_t idx = 0; idx < static_cast<std::int64_t>(nLive); ++idx) {
+    const std::size_t k = liveSphere(static_cast<std::size_t>(idx));
+    s.force[k].setZero();
+    s.torque[k].setZero();
   }
+  constexpr std::size_t cMinPairsPerRange = 128;  // below this, one range (the tests' small beds still split)
+  const int ranges = nt > 1 && np >= cMinPairsPerRange * static_cast<std::size_t>(nt) ? nt : 1;
+  if (ranges > 1) updatePairOwners(w.pairs, ns, ranges);
+  const std::int16_t* owner = ranges > 1 ? w.pairs.owner.data() : nullptr;
+  w.boundary.resize(static_cast<std::size_t>(ranges));
+#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(+ : active) if (ranges > 1)
+  for (int t = 0; t < ranges; ++t) {
+    const std::size_t r0 = np * static_cast<std::size_t>(t) / static_cast<std::size_t>(ranges);
+    const std::size_t r1 = np * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(ranges);
+    std::vector<Contribution>& held = w.boundary[static_cast<std::size_t>(t)];
+    held.clear();
+    auto add = [&](std::size_t i, std::size_t j, const Vec3& f, const Vec3& ti, const Vec3& tj) {
+      if (!owner || owner[i] == t) {
+        s.force[i] += f;
+        s.torque[i] += ti;
+      } else {
+        held.push_back({static_cast<std::int32_t>(i), f, ti});
+      }
+      if (!owner || owner[j] == t) {
+        s.force[j] -= f;
+        s.torque[j] += tj;
+      } else {
+        held.push_back({static_cast<std::int32_t>(j), -f, tj});
+      }
+    };
+    active += pairRange(w, rs, r0, r1, add, record ? &pairEvents[r0] : nullptr);
+  }
+  for (const auto& held : w.boundary)
+    for (const Contribution& c : held) {
+      s.force[static_cast<std::size_t>(c.sphere)] += c.force;
+      s.torque[static_cast<std::size_t>(c.sphere)] += c.torque;
+    }
 
   // Sphere-wall entries.
   std::vector<std::vector<ContactEvent>> wallEvents;
@@ -459,36 +485,15 @@ void computeContactForces(WorldImpl& w) {
   }
   for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
 
-  const PairList& pl = w.pairs;
-  const bool gather = nt > 1;
-#pragma omp parallel for schedule(static) num_threads(nt) if (gather)
+  // Wall contacts, after the pairs (the order of the sums is fixed).
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1 && nLive > 4096)
   for (std::int64_t ss = 0; ss < static_cast<std::int64_t>(nLive); ++ss) {
     const auto si = liveSphere(static_cast<std::size_t>(ss));
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    if (gather) {
-      // Same order as the serial scatter: pairs with si as j come from earlier rows.
-      for (auto c = pl.colStart[si]; c < pl.colStart[si + 1]; ++c) {
-        const auto k = static_cast<std::size_t>(pl.colPair[static_cast<std::size_t>(c)]);
-        if (!pf.active[k]) continue;
-        f -= pf.force[k];
-        t += pf.torqueJ[k];
-      }
-      for (auto k = static_cast<std::size_t>(pl.rowStart[si]); k < static_cast<std::size_t>(pl.rowStart[si + 1]); ++k) {
-        if (!pf.active[k]) continue;
-        f += pf.force[k];
-        t += pf.torqueI[k];
-      }
-    } else {
-      f = s.force[si];
-      t = s.torque[si];
-    }
     for (auto e = static_cast<std::size_t>(w.wallPairs.rowStart[si]); e < static_cast<std::size_t>(w.wallPairs.rowStart[si + 1]); ++e) {
       if (wallCount[e] == 0) continue;
-      f += w.wallForces.force[e];
-      t += w.wallForces.torque[e];
+      s.force[si] += w.wallForces.force[e];
+      s.torque[si] += w.wallForces.torque[e];
     }
-    s.force[si] = f;
-    s.torque[si] = t;
   }
   if (record) {
     for (std::size_t k = 0; k < np; ++k)

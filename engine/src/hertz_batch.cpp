@@ -29,10 +29,13 @@ void HertzParamColumns::build(const std::vector<PairParams>& params) {
   }
 }
 
-#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
-[[gnu::target_clones("avx512f", "avx2", "default")]]
-#endif
-void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
+namespace {
+
+/// The lane loop. Uniform: every lane has the parameters of lane 0 (one material pair, the common
+/// case), so they are loaded once instead of gathered per lane. Lone: every sphere is a lone sphere
+/// (comOffset = 0), so the lever arms need no comOffset loads (0 + x is x: the same bits).
+template <bool Uniform, bool Lone>
+[[gnu::always_inline]] inline void hertzLanes(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
   const double invDt = 1.0 / dt;
   constexpr double eps = CdtRolling::cOmegaEpsilon;
   const HertzParamColumns& pc = *d.params;
@@ -43,9 +46,10 @@ void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt
   const double *X = d.position, *V = d.velocity, *W = d.omega, *O = d.comOffset;
   const double* S = d.spring;
   const int ss = d.springStride;
+  const int q0 = b.p[0];
 #pragma omp simd
   for (int l = 0; l < n; ++l) {
-    const int i3 = 3 * b.i[l], j3 = 3 * b.j[l], i = b.i[l], j = b.j[l], q = b.p[l], s0 = ss * b.k[l];
+    const int i3 = 3 * b.i[l], j3 = 3 * b.j[l], i = b.i[l], j = b.j[l], q = Uniform ? q0 : b.p[l], s0 = ss * b.k[l];
     // Geometry (physics.md 0): unit normal j -> i, overlap, effective radius, contact arms.
     const double dx = X[i3] - X[j3], dy = X[i3 + 1] - X[j3 + 1], dz = X[i3 + 2] - X[j3 + 2];
     const double r2 = dx * dx + dy * dy + dz * dz;
@@ -120,8 +124,10 @@ void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt
     // Type A rolling torque on each body (rolling_cdt.hpp): lever = contact point to the body's
     // centre of mass (a lone sphere's comOffset is zero); capped so that one step cannot reverse
     // the spin.
-    const double lix = O[i3] + rcix, liy = O[i3 + 1] + rciy, liz = O[i3 + 2] + rciz;
-    const double ljx = O[j3] + rcjx, ljy = O[j3 + 1] + rcjy, ljz = O[j3 + 2] + rcjz;
+    const double oix = Lone ? 0.0 : O[i3], oiy = Lone ? 0.0 : O[i3 + 1], oiz = Lone ? 0.0 : O[i3 + 2];
+    const double ojx = Lone ? 0.0 : O[j3], ojy = Lone ? 0.0 : O[j3 + 1], ojz = Lone ? 0.0 : O[j3 + 2];
+    const double lix = oix + rcix, liy = oiy + rciy, liz = oiz + rciz;
+    const double ljx = ojx + rcjx, ljy = ojy + rcjy, ljz = ojz + rcjz;
     const double leverI = std::sqrt(lix * lix + liy * liy + liz * liz);
     const double leverJ = std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
     const double muFn = muRC[q] * std::abs(fnEl);
@@ -154,6 +160,22 @@ void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt
     b.fty[l] = fty;
     b.ftz[l] = ftz;
   }
+}
+
+}  // namespace
+
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
+  bool uniform = true, lone = d.simple != nullptr;
+  for (int l = 1; l < n; ++l) uniform &= b.p[l] == b.p[0];
+  if (lone)
+    for (int l = 0; l < n; ++l) lone &= (d.simple[b.i[l]] & d.simple[b.j[l]]) != 0;
+  if (uniform && lone) return hertzLanes<true, true>(b, n, d, dt);
+  if (uniform) return hertzLanes<true, false>(b, n, d, dt);
+  if (lone) return hertzLanes<false, true>(b, n, d, dt);
+  hertzLanes<false, false>(b, n, d, dt);
 }
 
 }  // namespace dem::models

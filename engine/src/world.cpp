@@ -99,6 +99,8 @@ void WorldImpl::rebuildTable() {
     }
   }
   table.columns.build(table.params);
+  table.batchable.clear();
+  for (const auto& q : table.params) table.batchable.push_back(models::batchable(q) ? 1 : 0);
   mergeCos = std::cos(settings.mergeAngle * M_PI / 180.0);
   bondTable.assign(n * n, std::nullopt);
   if (bondFormed.size() != n * n) bondFormed.assign(n * n, 0);
@@ -717,7 +719,9 @@ std::size_t World::memoryBytes() const {
   m += cap(b.position) + cap(b.velocity) + cap(b.orientation) + cap(b.angularMomentum) + cap(b.angularVelocity) + cap(b.force) +
        cap(b.torque) + cap(b.mass) + cap(b.inertia) + cap(b.fixed) + cap(b.simple) + cap(b.firstSphere) + cap(b.sphereCount);
   for (const PairList* p : {&w.pairs, &w.oldPairs}) m += cap(p->first) + cap(p->second) + cap(p->rowStart) + cap(p->colStart) + cap(p->colPair);
-  m += cap(w.history) + cap(w.oldHistory) + cap(w.pairForces.force) + cap(w.pairForces.torqueI) + cap(w.pairForces.torqueJ) + cap(w.pairForces.active);
+  m += cap(w.history) + cap(w.oldHistory);
+  for (const PairList* p : {&w.pairs, &w.oldPairs}) m += cap(p->owner);
+  for (const auto& v : w.boundary) m += cap(v);
   m += cap(w.wallPairs.sphere) + cap(w.wallPairs.wall) + cap(w.wallPairs.rowStart) + cap(w.oldWallPairs.sphere) + cap(w.oldWallPairs.wall) +
        cap(w.oldWallPairs.rowStart) + cap(w.wallHistory) + cap(w.oldWallHistory) + cap(w.wallForces.force) + cap(w.wallForces.torque) +
        cap(w.wallForces.wallTorque) + cap(w.positionAtBuild) + cap(w.events) + cap(w.bonds) + cap(w.merged);

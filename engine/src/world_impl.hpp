@@ -19,17 +19,18 @@ struct PairTable {
   std::size_t count = 0;
   std::vector<models::PairParams> params;
   models::HertzParamColumns columns;  ///< params as columns for the batch kernel
+  std::vector<std::uint8_t> batchable;  ///< models::batchable(params[q])
   const models::PairParams& at(MaterialId a, MaterialId b) const {
     return params[static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b)];
   }
 };
 
-/// Per-pair outputs for the deterministic parallel gather.
-struct PairForces {
-  std::vector<Vec3> force;     ///< on sphere i (unit: N)
-  std::vector<Vec3> torqueI;   ///< about centre of i (unit: N m)
-  std::vector<Vec3> torqueJ;   ///< about centre of j (unit: N m)
-  std::vector<std::uint8_t> active;  ///< 1 = pair k is an active contact this step
+/// One pair's force and torque on a boundary sphere (PairList::owner), held back by its range
+/// and added after the parallel pass, in range order.
+struct Contribution {
+  std::int32_t sphere = 0;
+  Vec3 force = Vec3::Zero();   ///< (unit: N)
+  Vec3 torque = Vec3::Zero();  ///< about the sphere centre (unit: N m)
 };
 
 /// Per wall-entry outputs.
@@ -66,7 +67,7 @@ struct WorldImpl {
   // Neighbour lists and contact cache (double-buffered).
   PairList pairs, oldPairs;
   std::vector<models::ContactHistory> history, oldHistory;
-  PairForces pairForces;
+  std::vector<std::vector<Contribution>> boundary;  ///< per pair range (computeContactForces)
   std::vector<double> pairScale, pairDampScale;   ///< multi-contact weights per pair (physics.md 4)
   std::vector<double> wallScale, wallDampScale;   ///< per wall entry x cMaxWallFeatures
   WallPairList wallPairs, oldWallPairs;
