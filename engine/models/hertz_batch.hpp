@@ -50,12 +50,12 @@ struct HertzBatchData {
 };
 
 /// One batch of touching sphere pairs: lane l = spheres i[l], j[l] (x_i != x_j), contact history
-/// k[l], parameter column p[l] (o[l]: the caller's output slot). evaluateHertzBatch() gathers its
+/// k[l], parameter column p[l]. evaluateHertzBatch() gathers its
 /// inputs through HertzBatchData and writes every result into the lanes (contiguous stores; the
 /// caller scatters them: AVX2 has gathers but no scatters).
 struct HertzBatch {
   static constexpr int cLanes = 32;
-  alignas(64) std::int32_t i[cLanes], j[cLanes], k[cLanes], o[cLanes], p[cLanes];
+  alignas(64) std::int32_t i[cLanes], j[cLanes], k[cLanes], p[cLanes];
   alignas(64) double xix[cLanes], xiy[cLanes], xiz[cLanes];  ///< the updated spring (unit: m)
   alignas(64) double fx[cLanes], fy[cLanes], fz[cLanes];     ///< force on i (unit: N)
   alignas(64) double tix[cLanes], tiy[cLanes], tiz[cLanes];  ///< torque about the centre of i (unit: N m)

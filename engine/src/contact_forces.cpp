@@ -309,40 +309,43 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
   const double* R = bd.radius;
   const double* invMass = bd.invMass;
   const MaterialId* mat = s.material.data();
-  int lanes = 0;
-  std::size_t active = 0;
-  auto flush = [&] {
-    models::evaluateHertzBatch(b, lanes, bd, rs.dt);
-    for (int l = 0; l < lanes; ++l) {
-      ContactHistory& h = w.history[static_cast<std::size_t>(b.k[l])];
+  // Raw pointers: the history's byte fields may alias anything, so members of w would be
+  // reloaded after every store.
+  const SphereIndex* first = w.pairs.first.data();
+  const SphereIndex* second = w.pairs.second.data();
+  ContactHistory* hist = w.history.data();
+  auto flush = [&](int n) __attribute__((noinline)) {
+    models::evaluateHertzBatch(b, n, bd, rs.dt);
+    for (int l = 0; l < n; ++l) {
+      ContactHistory& h = hist[b.k[l]];
       h.xi = Vec3(b.xix[l], b.xiy[l], b.xiz[l]);
       h.active = 1;
       sink(static_cast<std::size_t>(b.i[l]), static_cast<std::size_t>(b.j[l]), Vec3(b.fx[l], b.fy[l], b.fz[l]),
            Vec3(b.tix[l], b.tiy[l], b.tiz[l]), Vec3(b.tjx[l], b.tjy[l], b.tjz[l]));
     }
     if (ev) {
-      for (int l = 0; l < lanes; ++l) {
+      for (int l = 0; l < n; ++l) {
         const auto i = static_cast<std::size_t>(b.i[l]), j = static_cast<std::size_t>(b.j[l]);
-        ContactEvent& e = ev[b.o[l]];
-        const Vec3 n(b.nx[l], b.ny[l], b.nz[l]);
+        ContactEvent& e = ev[static_cast<std::size_t>(b.k[l]) - k0];
+        const Vec3 nrm(b.nx[l], b.ny[l], b.nz[l]);
         e.sphereA = static_cast<SphereIndex>(i);
         e.sphereB = static_cast<SphereIndex>(j);
         e.bodyA = s.body[i];
         e.bodyB = s.body[j];
-        e.point = s.position[i] + (-b.ai[l] * n);
-        e.normal = n;
+        e.point = s.position[i] + (-b.ai[l] * nrm);
+        e.normal = nrm;
         e.overlap = b.delta[l];
         e.normalForce = b.fn[l];
         e.tangentialForce = Vec3(b.ftx[l], b.fty[l], b.ftz[l]);
       }
     }
-    active += static_cast<std::size_t>(lanes);
-    lanes = 0;
   };
-  const bool batching = !rs.weighted;
+  const bool batching = !rs.weighted, merge = rs.merge;
+  int lanes = 0;
+  std::size_t active = 0;
   for (std::size_t k = k0; k < k1; ++k) {
-    const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
-    if (rs.merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
+    const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
+    if (merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
     const std::size_t q = static_cast<std::size_t>(mat[i]) * nMat + static_cast<std::size_t>(mat[j]);
     if (batching && batchQ[q]) {
       const double dx = X[3 * i] - X[3 * j], dy = X[3 * i + 1] - X[3 * j + 1], dz = X[3 * i + 2] - X[3 * j + 2];
@@ -353,25 +356,35 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
       b.i[lanes] = static_cast<std::int32_t>(i);
       b.j[lanes] = static_cast<std::int32_t>(j);
       b.k[lanes] = static_cast<std::int32_t>(k);
-      b.o[lanes] = static_cast<std::int32_t>(k - k0);
       b.p[lanes] = static_cast<std::int32_t>(q);
       const bool lane = touching & (r2 > 0.0) & (invMass[i] + invMass[j] > 0.0);
       lanes += lane ? 1 : 0;
       // The branches below are rarely taken, so the filter runs without mispredictions.
-      ContactHistory& h = w.history[k];
+      ContactHistory& h = hist[k];
       if (!touching & ((h.active | h.touched) != 0)) h.clear();  // a contact that just ended
-      if (lanes == models::HertzBatch::cLanes) flush();
+      if (lanes == models::HertzBatch::cLanes) {
+        flush(lanes);
+        active += static_cast<std::size_t>(lanes);
+        lanes = 0;
+      }
       if (lane | !touching) continue;
       // Touching but not for the batch (coincident centres, two frozen bodies): scalar path.
     }
-    if (lanes > 0) flush();
+    if (lanes > 0) {
+      flush(lanes);
+      active += static_cast<std::size_t>(lanes);
+      lanes = 0;
+    }
     PairResult r;
     const double sc = rs.weighted ? w.pairScale[k] : 1.0, dsc = rs.weighted ? w.pairDampScale[k] : 1.0;
-    if (!spherePair(w, i, j, w.history[k], rs.dt, rs.invDt, r, ev ? &ev[k - k0] : nullptr, sc, dsc)) continue;
+    if (!spherePair(w, i, j, hist[k], rs.dt, rs.invDt, r, ev ? &ev[k - k0] : nullptr, sc, dsc)) continue;
     ++active;
     sink(i, j, r.force, r.torqueI, r.torqueJ);
   }
-  if (lanes > 0) flush();
+  if (lanes > 0) {
+    flush(lanes);
+    active += static_cast<std::size_t>(lanes);
+  }
   return active;
 }
 

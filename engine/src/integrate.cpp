@@ -22,15 +22,20 @@ Quat addScaled(const Quat& q, const Vec3& w, double h) {
   return r;
 }
 
-/// q + dt/2 (0, w) (x) q for a lone sphere, renormalised only when the norm has drifted (the
-/// orientation of a lone sphere never feeds back into its dynamics).
+/// q + dt/2 (0, w) (x) q for a lone sphere (its orientation never feeds back into its dynamics).
+/// The norm drifts by (w dt / 2)^2 per step; one Newton step for 1/|q| (no sqrt, no division)
+/// takes it back to 1 within the square of that, and an exact normalisation catches large drifts.
 Quat advanceSphereOrientation(const Quat& q, const Vec3& w, double dt) {
   const Quat wq(0.0, w.x(), w.y(), w.z());
   Quat d = wq * q;
   Quat r;
   r.coeffs() = q.coeffs() + (0.5 * dt) * d.coeffs();
   const double n2 = r.coeffs().squaredNorm();
-  if (std::abs(n2 - 1.0) > 1e-12) r.coeffs() /= std::sqrt(n2);
+  if (std::abs(n2 - 1.0) > 1e-6) [[unlikely]] {
+    r.coeffs() /= std::sqrt(n2);
+  } else {
+    r.coeffs() *= 1.5 - 0.5 * n2;
+  }
   return r;
 }
 

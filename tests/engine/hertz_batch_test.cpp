@@ -155,7 +155,6 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
       b.i[l] = 2 * l;
       b.j[l] = 2 * l + 1;
       b.k[l] = l;
-      b.o[l] = l;
       b.p[l] = (round * n + l) % static_cast<int>(table.size());
     }
     // Partial batches too: the last round uses fewer lanes.
