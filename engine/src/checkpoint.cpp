@@ -11,7 +11,7 @@
 namespace dem {
 namespace {
 
-constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '2'};
+constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '3'};  // last byte: format version
 
 struct Writer {
   std::ofstream out;
@@ -44,7 +44,7 @@ void fields(IO& io, W& w, SS& s, BS& b) {
   io.vec(s.body); io.vec(s.material); io.vec(s.localOffset); io.vec(s.force); io.vec(s.torque);
   io.vec(b.position); io.vec(b.velocity); io.vec(b.orientation); io.vec(b.angularMomentum); io.vec(b.angularVelocity); io.vec(b.force);
   io.vec(b.torque); io.vec(b.mass); io.vec(b.inertia); io.vec(b.fixed); io.vec(b.simple); io.vec(b.firstSphere); io.vec(b.sphereCount);
-  io.vec(w.pairs.first); io.vec(w.pairs.second); io.vec(w.history);
+  io.vec(w.pairs.first); io.vec(w.pairs.second); io.vec(w.history.xi); io.vec(w.history.rolling); io.vec(w.history.state);
   io.vec(w.wallPairs.sphere); io.vec(w.wallPairs.wall); io.vec(w.wallPairs.rowStart); io.vec(w.wallHistory);
   io.vec(w.wallForces.force); io.vec(w.wallForces.torque); io.vec(w.wallForces.wallTorque);
   io.vec(w.positionAtBuild);
@@ -84,7 +84,10 @@ std::expected<void, std::string> World::loadCheckpoint(const std::string& path) 
   if (!io.in) return std::unexpected("loadCheckpoint: cannot open '" + path + "'");
   char magic[8];
   io.in.read(magic, sizeof magic);
-  if (!io.in || std::memcmp(magic, cMagic, sizeof magic) != 0) return std::unexpected("loadCheckpoint: '" + path + "' is not a seedlab engine checkpoint");
+  if (!io.in || std::memcmp(magic, cMagic, sizeof magic - 1) != 0) return std::unexpected("loadCheckpoint: '" + path + "' is not a seedlab engine checkpoint");
+  if (magic[7] != cMagic[7])
+    return std::unexpected("loadCheckpoint: '" + path + "' has checkpoint format " + std::string(1, magic[7]) + ", this build reads format " +
+                           std::string(1, cMagic[7]) + " (it was written by another seedlab version; rerun from the start)");
   std::uint64_t nm = 0, nw = 0;
   io.pod(nm);
   io.pod(nw);
@@ -102,11 +105,14 @@ std::expected<void, std::string> World::loadCheckpoint(const std::string& path) 
     wall.refresh();
     io.pod(wall.state.velocity); io.pod(wall.state.angularVelocity); io.pod(wall.load.force); io.pod(wall.load.torque);
   }
-  if (!io.ok) return std::unexpected("loadCheckpoint: '" + path + "' is truncated or corrupt");
+  const std::size_t np = w.pairs.first.size();
+  const bool aligned = w.pairs.second.size() == np && w.history.xi.size() == np && w.history.state.size() == np &&
+                       (w.history.rolling.empty() || w.history.rolling.size() == np);
+  if (!io.ok || !aligned) return std::unexpected("loadCheckpoint: '" + path + "' is truncated or corrupt");
   w.pairs.buildIndex(w.spheres.size());
   w.liveValid = false;
   w.oldPairs = PairList{};
-  w.oldHistory.clear();
+  w.oldHistory.release();
   w.oldWallPairs = WallPairList{};
   w.oldWallHistory.clear();
   w.tableDirty = true;

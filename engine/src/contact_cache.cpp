@@ -22,15 +22,18 @@ void PairList::buildIndex(std::size_t sphereCount) {
   }
 }
 
-void transferHistory(const PairList& oldList, const std::vector<models::ContactHistory>& oldHist,
-                     const PairList& newList, std::vector<models::ContactHistory>& newHist) {
-  newHist.assign(newList.size(), models::ContactHistory{});
+void transferHistory(const PairList& oldList, const PairHistory& oldHist, const PairList& newList, PairHistory& newHist) {
+  newHist.reset(newList.size(), !oldHist.rolling.empty());
   std::size_t a = 0;
   const std::size_t na = oldList.size();
   for (std::size_t b = 0; b < newList.size() && a < na; ++b) {
     const PairKey kb{newList.first[b], newList.second[b]};
     while (a < na && PairKey{oldList.first[a], oldList.second[a]} < kb) ++a;
-    if (a < na && PairKey{oldList.first[a], oldList.second[a]} == kb) newHist[b] = oldHist[a];
+    if (a < na && PairKey{oldList.first[a], oldList.second[a]} == kb) {
+      newHist.xi[b] = oldHist.xi[a];
+      if (!oldHist.rolling.empty()) newHist.rolling[b] = oldHist.rolling[a];
+      newHist.state[b] = oldHist.state[a];
+    }
   }
 }
 

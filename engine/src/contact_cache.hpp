@@ -1,7 +1,7 @@
 #pragma once
 /// Sphere-sphere neighbour pairs with their contact history (style.md 3: history keyed by
-/// PairKey, double-buffered). The pair list is sorted by (i, j) with i < j; the history array is
-/// aligned with it. After a neighbour rebuild, transferHistory() walks the old and new sorted lists
+/// PairKey, double-buffered). The pair list is sorted by (i, j) with i < j; the history columns
+/// are aligned with it. After a neighbour rebuild, transferHistory() walks the old and new sorted lists
 /// once (O(N), no hashing) so tangential/rolling/JKR state survives rebuilds.
 #include <cstdint>
 #include <vector>
@@ -55,9 +55,48 @@ struct WallHistory {
   WallSlot slot[cMaxWallFeatures];
 };
 
+/// Contact history of the pair list as columns (models::ContactHistory split by use): the pair
+/// filter reads only the state byte of every pair, the batch kernel only the spring of the
+/// touching ones. The type C rolling spring is held only while a law of the table needs it
+/// (reserveRolling); without it every rolling spring is zero.
+struct PairHistory {
+  std::vector<Vec3> xi;             ///< tangential spring (unit: m)
+  std::vector<Vec3> rolling;        ///< type C spring torque (unit: N m); empty = all zero
+  std::vector<std::uint8_t> state;  ///< bit 0: active, bit 1: touched (ContactHistory's flags)
+
+  std::size_t size() const { return state.size(); }
+  bool active(std::size_t k) const { return (state[k] & 1) != 0; }
+  /// n cleared entries; the rolling column is kept if `withRolling`.
+  void reset(std::size_t n, bool withRolling) {
+    xi.assign(n, Vec3::Zero());
+    state.assign(n, 0);
+    rolling.assign(withRolling ? n : 0, Vec3::Zero());
+  }
+  void reserveRolling() { if (rolling.size() != state.size()) rolling.assign(state.size(), Vec3::Zero()); }
+  models::ContactHistory get(std::size_t k) const {
+    models::ContactHistory h;
+    h.xi = xi[k];
+    if (!rolling.empty()) h.rolling = rolling[k];
+    h.active = state[k] & 1;
+    h.touched = (state[k] >> 1) & 1;
+    return h;
+  }
+  /// Stores h; its rolling spring must be zero unless the column is held.
+  void set(std::size_t k, const models::ContactHistory& h) {
+    xi[k] = h.xi;
+    if (!rolling.empty()) rolling[k] = h.rolling;
+    state[k] = static_cast<std::uint8_t>((h.active ? 1 : 0) | (h.touched ? 2 : 0));
+  }
+  void clear(std::size_t k) {
+    xi[k].setZero();
+    if (!rolling.empty()) rolling[k].setZero();
+    state[k] = 0;
+  }
+  void release() { *this = PairHistory{}; }  ///< frees the columns (v = {} would keep their capacity)
+};
+
 /// Copies history of pairs present in both lists from `oldHist` into `newHist` (new list order).
-void transferHistory(const PairList& oldList, const std::vector<models::ContactHistory>& oldHist,
-                     const PairList& newList, std::vector<models::ContactHistory>& newHist);
+void transferHistory(const PairList& oldList, const PairHistory& oldHist, const PairList& newList, PairHistory& newHist);
 void transferWallHistory(const WallPairList& oldList, const std::vector<WallHistory>& oldHist,
                          const WallPairList& newList, std::vector<WallHistory>& newHist);
 

@@ -300,26 +300,26 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
   bd.inertia = s.inertia.data();
   bd.simple = s.simple.data();
   bd.params = &w.table.columns;
-  static_assert(sizeof(ContactHistory) % sizeof(double) == 0 && offsetof(ContactHistory, xi) == 0);
-  bd.spring = w.history.data()->xi.data();
-  bd.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+  PairHistory& hist = w.history;
+  Vec3* xi = hist.xi.data();
+  std::uint8_t* state = hist.state.data();
+  bd.spring = xi->data();
+  bd.springStride = 3;
   const std::uint8_t* batchQ = w.table.batchable.data();
   const std::size_t nMat = w.table.count;
   const double* X = bd.position;
   const double* R = bd.radius;
   const double* invMass = bd.invMass;
   const MaterialId* mat = s.material.data();
-  // Raw pointers: the history's byte fields may alias anything, so members of w would be
+  // Raw pointers: the history's state bytes may alias anything, so members of w would be
   // reloaded after every store.
   const SphereIndex* first = w.pairs.first.data();
   const SphereIndex* second = w.pairs.second.data();
-  ContactHistory* hist = w.history.data();
   auto flush = [&](int n) __attribute__((noinline)) {
     models::evaluateHertzBatch(b, n, bd, rs.dt);
     for (int l = 0; l < n; ++l) {
-      ContactHistory& h = hist[b.k[l]];
-      h.xi = Vec3(b.xix[l], b.xiy[l], b.xiz[l]);
-      h.active = 1;
+      xi[b.k[l]] = Vec3(b.xix[l], b.xiy[l], b.xiz[l]);
+      state[b.k[l]] |= 1;  // active
       sink(static_cast<std::size_t>(b.i[l]), static_cast<std::size_t>(b.j[l]), Vec3(b.fx[l], b.fy[l], b.fz[l]),
            Vec3(b.tix[l], b.tiy[l], b.tiz[l]), Vec3(b.tjx[l], b.tjy[l], b.tjz[l]));
     }
@@ -360,8 +360,7 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
       const bool lane = touching & (r2 > 0.0) & (invMass[i] + invMass[j] > 0.0);
       lanes += lane ? 1 : 0;
       // The branches below are rarely taken, so the filter runs without mispredictions.
-      ContactHistory& h = hist[k];
-      if (!touching & ((h.active | h.touched) != 0)) h.clear();  // a contact that just ended
+      if (!touching & (state[k] != 0)) hist.clear(k);  // a contact that just ended
       if (lanes == models::HertzBatch::cLanes) {
         flush(lanes);
         active += static_cast<std::size_t>(lanes);
@@ -377,7 +376,10 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
     }
     PairResult r;
     const double sc = rs.weighted ? w.pairScale[k] : 1.0, dsc = rs.weighted ? w.pairDampScale[k] : 1.0;
-    if (!spherePair(w, i, j, hist[k], rs.dt, rs.invDt, r, ev ? &ev[k - k0] : nullptr, sc, dsc)) continue;
+    ContactHistory h = hist.get(k);
+    const bool on = spherePair(w, i, j, h, rs.dt, rs.invDt, r, ev ? &ev[k - k0] : nullptr, sc, dsc);
+    hist.set(k, h);
+    if (!on) continue;
     ++active;
     sink(i, j, r.force, r.torqueI, r.torqueJ);
   }
@@ -427,6 +429,7 @@ void computeContactForces(WorldImpl& w) {
   auto ws = [&](std::size_t e) { return weighted ? &w.wallScale[e * cMaxWallFeatures] : nullptr; };
   auto wdp = [&](std::size_t e) { return weighted ? &w.wallDampScale[e * cMaxWallFeatures] : nullptr; };
   const PairRangeSettings rs{dt, invDt, weighted, merge};
+  if (w.table.anyTypeC) w.history.reserveRolling();  // before the threads: no allocation inside
 
   // Sphere-sphere pairs. The pair list is cut into one contiguous range per thread; each range
   // adds its pairs' results in pair order to the spheres it owns
@@ -510,7 +513,7 @@ void computeContactForces(WorldImpl& w) {
   }
   if (record) {
     for (std::size_t k = 0; k < np; ++k)
-      if (w.history[k].active) w.events.push_back(pairEvents[k]);
+      if (w.history.active(k)) w.events.push_back(pairEvents[k]);
     for (auto& v : wallEvents) w.events.insert(w.events.end(), v.begin(), v.end());
   }
   w.activeContacts = active;
@@ -595,8 +598,9 @@ void updateLiveSets(WorldImpl& w) {
   w.liveAll = w.liveSpheres.size() == ns;
   w.movingAll = w.movingSpheres.size() == ns;
   // Every index: drop the lists, the passes then run over 0..n-1 directly.
-  if (w.liveAll) w.liveSpheres = {}, w.liveBodies = {};
-  if (w.movingAll) w.movingSpheres = {};
+  // (v = std::vector<...>{} frees the storage; v = {} would keep it.)
+  if (w.liveAll) w.liveSpheres = std::vector<std::int32_t>{}, w.liveBodies = std::vector<std::int32_t>{};
+  if (w.movingAll) w.movingSpheres = std::vector<std::int32_t>{};
 }
 
 }  // namespace dem

@@ -100,7 +100,11 @@ void WorldImpl::rebuildTable() {
   }
   table.columns.build(table.params);
   table.batchable.clear();
-  for (const auto& q : table.params) table.batchable.push_back(models::batchable(q) ? 1 : 0);
+  table.anyTypeC = false;
+  for (const auto& q : table.params) {
+    table.batchable.push_back(models::batchable(q) ? 1 : 0);
+    table.anyTypeC |= q.law == models::LawId::HertzEpsd || q.law == models::LawId::HertzJkrEpsd;
+  }
   mergeCos = std::cos(settings.mergeAngle * M_PI / 180.0);
   bondTable.assign(n * n, std::nullopt);
   if (bondFormed.size() != n * n) bondFormed.assign(n * n, 0);
@@ -438,7 +442,7 @@ void rebuildNeighbours(WorldImpl& w) {
   transferWallHistory(w.oldWallPairs, w.oldWallHistory, w.wallPairs, w.wallHistory);
   // The old buffers are only needed during the transfer; free them (rebuilds are rare).
   w.oldPairs = PairList{};
-  w.oldHistory = std::vector<models::ContactHistory>{};
+  w.oldHistory.release();
   w.oldWallPairs = WallPairList{};
   w.oldWallHistory = std::vector<WallHistory>{};
   w.wallForces.force.resize(w.wallPairs.size());
@@ -663,8 +667,8 @@ Energy World::energy() const {
   const SphereStore& s = w.spheres;
   if (!w.tableDirty) {
     for (std::size_t k = 0; k < w.pairs.size(); ++k) {
-      const auto& h = w.history[k];
-      if (!h.active) continue;
+      if (!w.history.active(k)) continue;
+      const models::ContactHistory h = w.history.get(k);
       const auto i = static_cast<std::size_t>(w.pairs.first[k]), j = static_cast<std::size_t>(w.pairs.second[k]);
       const double delta = s.radius[i] + s.radius[j] - (s.position[i] - s.position[j]).norm();
       if (delta <= 0.0) continue;
@@ -719,7 +723,7 @@ std::size_t World::memoryBytes() const {
   m += cap(b.position) + cap(b.velocity) + cap(b.orientation) + cap(b.angularMomentum) + cap(b.angularVelocity) + cap(b.force) +
        cap(b.torque) + cap(b.mass) + cap(b.inertia) + cap(b.fixed) + cap(b.simple) + cap(b.firstSphere) + cap(b.sphereCount);
   for (const PairList* p : {&w.pairs, &w.oldPairs}) m += cap(p->first) + cap(p->second) + cap(p->rowStart) + cap(p->colStart) + cap(p->colPair);
-  m += cap(w.history) + cap(w.oldHistory);
+  for (const PairHistory* h : {&w.history, &w.oldHistory}) m += cap(h->xi) + cap(h->rolling) + cap(h->state);
   for (const PairList* p : {&w.pairs, &w.oldPairs}) m += cap(p->owner);
   for (const auto& v : w.boundary) m += cap(v);
   m += cap(w.wallPairs.sphere) + cap(w.wallPairs.wall) + cap(w.wallPairs.rowStart) + cap(w.oldWallPairs.sphere) + cap(w.oldWallPairs.wall) +

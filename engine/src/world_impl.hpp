@@ -20,6 +20,7 @@ struct PairTable {
   std::vector<models::PairParams> params;
   models::HertzParamColumns columns;  ///< params as columns for the batch kernel
   std::vector<std::uint8_t> batchable;  ///< models::batchable(params[q])
+  bool anyTypeC = false;                ///< a law with the type C rolling spring (PairHistory::rolling)
   const models::PairParams& at(MaterialId a, MaterialId b) const {
     return params[static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b)];
   }
@@ -66,7 +67,7 @@ struct WorldImpl {
 
   // Neighbour lists and contact cache (double-buffered).
   PairList pairs, oldPairs;
-  std::vector<models::ContactHistory> history, oldHistory;
+  PairHistory history, oldHistory;
   std::vector<std::vector<Contribution>> boundary;  ///< per pair range (computeContactForces)
   std::vector<double> pairScale, pairDampScale;   ///< multi-contact weights per pair (physics.md 4)
   std::vector<double> wallScale, wallDampScale;   ///< per wall entry x cMaxWallFeatures

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "test_helpers.hpp"
@@ -84,6 +85,27 @@ TEST_CASE("A checkpoint-restart run gives the same bits as an uninterrupted one"
   REQUIRE_FALSE(bad);
   CHECK(bad.error().find("materials") != std::string::npos);
   CHECK_FALSE(c.loadCheckpoint(tempPath("does_not_exist.ckpt")));
+  // A checkpoint of another format version is refused with both versions named; a truncated one
+  // is refused too.
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  REQUIRE(bytes.size() > 100);
+  const std::string older = tempPath("older_format.ckpt"), cut = tempPath("truncated.ckpt");
+  std::string oldBytes = bytes;
+  oldBytes[7] = '2';
+  std::ofstream(older, std::ios::binary) << oldBytes;
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  World d = makeBed(1);
+  auto v = d.loadCheckpoint(older);
+  REQUIRE_FALSE(v);
+  CHECK(v.error().find("format 2") != std::string::npos);
+  CHECK(v.error().find("reads format 3") != std::string::npos);
+  auto t = d.loadCheckpoint(cut);
+  REQUIRE_FALSE(t);
+  CHECK(t.error().find("truncated") != std::string::npos);
 }
 
 TEST_CASE("NaN and runaway speeds stop the run with a dump of the offending particles", "[engine]") {
