@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace dem {
 namespace {
@@ -19,23 +20,6 @@ Quat addScaled(const Quat& q, const Vec3& w, double h) {
   Quat r;
   r.coeffs() = q.coeffs() + (0.5 * h) * d.coeffs();
   r.normalize();
-  return r;
-}
-
-/// q + dt/2 (0, w) (x) q for a lone sphere (its orientation never feeds back into its dynamics).
-/// The norm drifts by (w dt / 2)^2 per step; one Newton step for 1/|q| (no sqrt, no division)
-/// takes it back to 1 within the square of that, and an exact normalisation catches large drifts.
-Quat advanceSphereOrientation(const Quat& q, const Vec3& w, double dt) {
-  const Quat wq(0.0, w.x(), w.y(), w.z());
-  Quat d = wq * q;
-  Quat r;
-  r.coeffs() = q.coeffs() + (0.5 * dt) * d.coeffs();
-  const double n2 = r.coeffs().squaredNorm();
-  if (std::abs(n2 - 1.0) > 1e-6) [[unlikely]] {
-    r.coeffs() /= std::sqrt(n2);
-  } else {
-    r.coeffs() *= 1.5 - 0.5 * n2;
-  }
   return r;
 }
 
@@ -86,48 +70,191 @@ inline void moveSpheres(const BodyStore& b, SphereStore& s, std::size_t k) {
   }
 }
 
+// Lone spheres, the bulk of every bed, go through vectorised chunk kernels: doubles only in the
+// loop (a byte-wide load would set the vector length to 64 lanes), every branch a select, the
+// same IEEE operations in the same order as the scalar code, so the bits do not depend on the
+// clone or on the lane. Clumps and fixed bodies keep the scalar path.
+constexpr int cLoneChunk = 256;
+
+/// What the chunk kernels overwrite of a body that is not a lone moving sphere, kept to be put
+/// back.
+struct Kept {
+  std::size_t body = 0;
+  Vec3 x, v, l, w;
+  Quat q;
+  Vec3 sx, sv, sw;  // its first sphere
+  double sm = 0.0, si = 0.0;
+};
+
+/// Bodies [k0, k0 + n): lone[m] = 1 for the lone moving spheres; the others are kept.
+void keepOthers(const BodyStore& b, const SphereStore& s, std::size_t k0, int n, double* lone, std::vector<Kept>& kept) {
+  kept.clear();
+  for (int m = 0; m < n; ++m) {
+    const std::size_t k = k0 + static_cast<std::size_t>(m);
+    const bool isLone = !b.fixed[k] && b.simple[k];
+    lone[m] = isLone ? 1.0 : 0.0;
+    if (isLone) continue;
+    const auto f = static_cast<std::size_t>(b.firstSphere[k]);
+    kept.push_back({k, b.position[k], b.velocity[k], b.angularMomentum[k], b.angularVelocity[k], b.orientation[k], s.position[f], s.velocity[f],
+                    s.omega[f], s.omegaMag[f], s.omegaInv[f]});
+  }
+}
+
+void putBack(BodyStore& b, SphereStore& s, const std::vector<Kept>& kept) {
+  for (const Kept& c : kept) {
+    b.position[c.body] = c.x, b.velocity[c.body] = c.v, b.angularMomentum[c.body] = c.l, b.angularVelocity[c.body] = c.w;
+    b.orientation[c.body] = c.q;
+    const auto f = static_cast<std::size_t>(b.firstSphere[c.body]);
+    s.position[f] = c.sx, s.velocity[f] = c.sv, s.omega[f] = c.sw, s.omegaMag[f] = c.sm, s.omegaInv[f] = c.si;
+  }
+}
+
+/// Contiguous: body k0 + m owns sphere first[0] + m (a chunk of lone spheres only), so the
+/// sphere columns are written like the body columns instead of scattered.
+template <bool Contiguous>
+[[gnu::always_inline]] inline void firstHalfLoneT(BodyStore& b, SphereStore& s, std::size_t k0, int n, const Vec3& g, double dt) {
+  double *X = b.position.data()->data() + 3 * k0, *V = b.velocity.data()->data() + 3 * k0;
+  double *L = b.angularMomentum.data()->data() + 3 * k0, *W = b.angularVelocity.data()->data() + 3 * k0;
+  double* Q = b.orientation.data()->coeffs().data() + 4 * k0;  // x, y, z, w
+  const double *F = b.force.data()->data() + 3 * k0, *T = b.torque.data()->data() + 3 * k0;
+  const double *M = b.mass.data() + k0, *I = b.inertia.data()->data() + 3 * k0;
+  const std::int32_t* first = b.firstSphere.data() + k0;
+  double *SX = s.position.data()->data(), *SV = s.velocity.data()->data(), *SW = s.omega.data()->data();
+  double *SM = s.omegaMag.data(), *SI = s.omegaInv.data();
+  const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
+#pragma omp simd
+  for (int m = 0; m < n; ++m) {
+    const int m3 = 3 * m, m4 = 4 * m;
+    const double vx = V[m3] + h * (F[m3] / M[m] + gx), vy = V[m3 + 1] + h * (F[m3 + 1] / M[m] + gy), vz = V[m3 + 2] + h * (F[m3 + 2] / M[m] + gz);
+    const double px = X[m3] + dt * vx, py = X[m3 + 1] + dt * vy, pz = X[m3 + 2] + dt * vz;
+    const double lx = L[m3] + h * T[m3], ly = L[m3 + 1] + h * T[m3 + 1], lz = L[m3 + 2] + h * T[m3 + 2];
+    const double ii = I[m3];
+    const double wx = lx / ii, wy = ly / ii, wz = lz / ii;
+    // q + dt/2 (0, w) (x) q, renormalised as advanceSphereOrientation() does.
+    const double qx = Q[m4], qy = Q[m4 + 1], qz = Q[m4 + 2], qw = Q[m4 + 3];
+    const double dw = -wx * qx - wy * qy - wz * qz;
+    const double dx = wx * qw + wy * qz - wz * qy;
+    const double dy = wy * qw + wz * qx - wx * qz;
+    const double dz = wz * qw + wx * qy - wy * qx;
+    double rx = qx + (0.5 * dt) * dx, ry = qy + (0.5 * dt) * dy, rz = qz + (0.5 * dt) * dz, rw = qw + (0.5 * dt) * dw;
+    const double n2 = rx * rx + ry * ry + rz * rz + rw * rw;
+    const bool far = std::abs(n2 - 1.0) > 1e-6;
+    const double scale = far ? 1.0 / std::sqrt(n2) : 1.5 - 0.5 * n2;
+    rx *= scale;
+    ry *= scale;
+    rz *= scale;
+    rw *= scale;
+    const double w2 = wx * wx + wy * wy + wz * wz;
+    const bool spin = w2 > 0.0;
+    const double wmag = std::sqrt(w2);
+    const double winv = wmag >= 1e-12 ? 1.0 / wmag : 0.0;
+    // Every body of the chunk is written (selects of loaded values or masked stores keep GCC 12
+    // from vectorising the strided groups); the caller puts the other bodies back.
+    V[m3] = vx, V[m3 + 1] = vy, V[m3 + 2] = vz;
+    X[m3] = px, X[m3 + 1] = py, X[m3 + 2] = pz;
+    L[m3] = lx, L[m3 + 1] = ly, L[m3 + 2] = lz;
+    W[m3] = wx, W[m3 + 1] = wy, W[m3 + 2] = wz;
+    Q[m4] = spin ? rx : qx, Q[m4 + 1] = spin ? ry : qy, Q[m4 + 2] = spin ? rz : qz, Q[m4 + 3] = spin ? rw : qw;
+    const int f = Contiguous ? first[0] + m : first[m], f3 = 3 * f;
+    SX[f3] = px, SX[f3 + 1] = py, SX[f3 + 2] = pz;
+    SV[f3] = vx, SV[f3 + 1] = vy, SV[f3 + 2] = vz;
+    SW[f3] = wx, SW[f3 + 1] = wy, SW[f3 + 2] = wz;
+    SM[f] = wmag;
+    SI[f] = winv;
+  }
+}
+
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+void firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool contiguous, const Vec3& g, double dt) {
+  if (contiguous) return firstHalfLoneT<true>(b, s, k0, n, g, dt);
+  firstHalfLoneT<false>(b, s, k0, n, g, dt);
+}
+
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+bool secondHalfLone(BodyStore& b, std::size_t k0, int n, const double* lone, const Vec3& g, double dt, double v2max) {
+  double *V = b.velocity.data()->data() + 3 * k0, *L = b.angularMomentum.data()->data() + 3 * k0;
+  double* W = b.angularVelocity.data()->data() + 3 * k0;
+  const double *X = b.position.data()->data() + 3 * k0;
+  const double *F = b.force.data()->data() + 3 * k0, *T = b.torque.data()->data() + 3 * k0;
+  const double *M = b.mass.data() + k0, *I = b.inertia.data()->data() + 3 * k0;
+  const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
+  double bad = 0.0;
+#pragma omp simd reduction(+ : bad)
+  for (int m = 0; m < n; ++m) {
+    const int m3 = 3 * m;
+    const double vx = V[m3] + h * (F[m3] / M[m] + gx), vy = V[m3 + 1] + h * (F[m3 + 1] / M[m] + gy), vz = V[m3 + 2] + h * (F[m3 + 2] / M[m] + gz);
+    const double lx = L[m3] + h * T[m3], ly = L[m3 + 1] + h * T[m3 + 1], lz = L[m3 + 2] + h * T[m3 + 2];
+    const double ii = I[m3];
+    const double wx = lx / ii, wy = ly / ii, wz = lz / ii;
+    // NaN fails every comparison, so !(x <= limit) also catches it.
+    const double v2 = vx * vx + vy * vy + vz * vz, l2 = lx * lx + ly * ly + lz * lz;
+    const double x2 = X[m3] * X[m3] + X[m3 + 1] * X[m3 + 1] + X[m3 + 2] * X[m3 + 2];
+    const bool wrong = !(v2 <= v2max) || !(l2 < 1e300) || !(x2 < 1e300);
+    V[m3] = vx, V[m3 + 1] = vy, V[m3 + 2] = vz;  // every body; the caller puts the others back
+    L[m3] = lx, L[m3 + 1] = ly, L[m3 + 2] = lz;
+    W[m3] = wx, W[m3 + 1] = wy, W[m3 + 2] = wz;
+    bad += wrong ? lone[m] : 0.0;
+  }
+  return bad == 0.0;
+}
+
 }  // namespace
 
 void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads) {
   const std::size_t n = b.size();
   const double h = 0.5 * dt;
+  const auto chunks = static_cast<std::int64_t>((n + cLoneChunk - 1) / cLoneChunk);
 #pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (n > 4096)
-  for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk) {
-    const auto k = static_cast<std::size_t>(kk);
-    if (b.fixed[k]) continue;
-    b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
-    b.position[k] += dt * b.velocity[k];
-    b.angularMomentum[k] += h * b.torque[k];
-    if (b.simple[k]) {
-      const Vec3 w = b.angularMomentum[k] / b.inertia[k].x();
-      if (w.squaredNorm() > 0.0) b.orientation[k] = advanceSphereOrientation(b.orientation[k], w, dt);
-      b.angularVelocity[k] = w;
-    } else {
+  for (std::int64_t c = 0; c < chunks; ++c) {
+    const std::size_t k0 = static_cast<std::size_t>(c) * cLoneChunk;
+    const int m = static_cast<int>(std::min<std::size_t>(cLoneChunk, n - k0));
+    alignas(64) double lone[cLoneChunk];
+    thread_local std::vector<Kept> kept;
+    keepOthers(b, s, k0, m, lone, kept);
+    const bool contiguous = kept.empty() && b.firstSphere[k0 + static_cast<std::size_t>(m) - 1] - b.firstSphere[k0] == m - 1;
+    firstHalfLone(b, s, k0, m, contiguous, g, dt);
+    putBack(b, s, kept);
+    for (const Kept& o : kept) {
+      const std::size_t k = o.body;
+      if (b.fixed[k]) continue;
+      b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
+      b.position[k] += dt * b.velocity[k];
+      b.angularMomentum[k] += h * b.torque[k];
       b.orientation[k] = richardsonUpdate(b.orientation[k], b.inertia[k], b.angularMomentum[k], dt);
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
+      moveSpheres(b, s, k);
     }
-    moveSpheres(b, s, k);
   }
 }
 
-bool integrateSecondHalf(BodyStore& b, const Vec3& g, double dt, int threads, double maxSpeed) {
+bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, double maxSpeed) {
   const std::size_t n = b.size();
   const double h = 0.5 * dt;
   const double v2max = maxSpeed * maxSpeed;
+  const auto chunks = static_cast<std::int64_t>((n + cLoneChunk - 1) / cLoneChunk);
   int bad = 0;
 #pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (n > 4096) reduction(| : bad)
-  for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk) {
-    const auto k = static_cast<std::size_t>(kk);
-    if (b.fixed[k]) continue;
-    b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
-    b.angularMomentum[k] += h * b.torque[k];
-    if (b.simple[k]) {
-      b.angularVelocity[k] = b.angularMomentum[k] / b.inertia[k].x();
-    } else {
+  for (std::int64_t c = 0; c < chunks; ++c) {
+    const std::size_t k0 = static_cast<std::size_t>(c) * cLoneChunk;
+    const int m = static_cast<int>(std::min<std::size_t>(cLoneChunk, n - k0));
+    alignas(64) double lone[cLoneChunk];
+    thread_local std::vector<Kept> kept;
+    keepOthers(b, s, k0, m, lone, kept);
+    if (!secondHalfLone(b, k0, m, lone, g, dt, v2max)) bad = 1;
+    putBack(b, s, kept);
+    for (const Kept& o : kept) {
+      const std::size_t k = o.body;
+      if (b.fixed[k]) continue;
+      b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
+      b.angularMomentum[k] += h * b.torque[k];
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
+      // NaN fails every comparison, so !(x <= limit) also catches it.
+      if (!(b.velocity[k].squaredNorm() <= v2max) || !(b.angularMomentum[k].squaredNorm() < 1e300) || !(b.position[k].squaredNorm() < 1e300)) bad = 1;
     }
-    // NaN fails every comparison, so !(x <= limit) also catches it.
-    if (!(b.velocity[k].squaredNorm() <= v2max) || !(b.angularMomentum[k].squaredNorm() < 1e300) || !(b.position[k].squaredNorm() < 1e300)) bad = 1;
   }
   return bad == 0;
 }

@@ -10,7 +10,7 @@ namespace dem {
 void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads);
 /// Second half kick: V += dt/2 (F/m + g); L += dt/2 T; omega from L. Returns false if any
 /// moving body has a non-finite state or a speed above maxSpeed (m/s).
-bool integrateSecondHalf(BodyStore& b, const Vec3& gravity, double dt, int threads, double maxSpeed);
+bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, double maxSpeed);
 /// The element spheres of body k follow it.
 void moveBodySpheres(const BodyStore& b, SphereStore& s, std::size_t k);
 /// Element spheres follow their bodies: position, velocity, omega, comOffset.

@@ -595,7 +595,7 @@ std::expected<void, StepError> World::step() {
   w.times.contactForces += since(t0);
 
   t0 = Clock::now();
-  const bool ok = integrateSecondHalf(w.bodies, w.settings.gravity, dt, w.settings.threads, w.settings.runawaySpeed);
+  const bool ok = integrateSecondHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, w.settings.runawaySpeed);
   w.times.integrate += since(t0);
   w.time += dt;
   ++w.stepCount;
