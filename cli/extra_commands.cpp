@@ -160,7 +160,7 @@ void registerExtraCommands(CLI::App& app) {
   settle->add_option("--steps", so->steps, "steps per timed block (0 = as the peer scripts)");
   settle->add_option("--blocks", so->blocks, "timed blocks (the median is reported)");
   settle->add_option("--settle-steps", so->settleSteps, "settling steps before timing");
-  settle->add_option("--particle", so->particle, "sphere or clump9");
+  settle->add_option("--particle", so->particle, "sphere, clump9 (9-sphere clumps) or bonded (lattice neighbours bonded at t = 0)");
   settle->add_option("--peer-ranks", so->peerRanks, "MPI ranks for LIGGGHTS");
   auto noPeer = std::make_shared<bool>(false);
   settle->add_flag("--no-peer", *noPeer, "do not run LIGGGHTS beside ours");

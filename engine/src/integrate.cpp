@@ -202,19 +202,30 @@ bool secondHalfLone(BodyStore& b, std::size_t k0, int n, const double* lone, con
   return bad == 0.0;
 }
 
-}  // namespace
-
-void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads) {
+/// Runs f(k0, m, lone, kept) for every chunk of bodies [k0, k0 + m), the chunks spread over the
+/// threads; lone and kept as keepOthers() leaves them. Returns whether every call returned true.
+template <class F>
+bool forChunks(const BodyStore& b, const SphereStore& s, int threads, F&& f) {
   const std::size_t n = b.size();
-  const double h = 0.5 * dt;
   const auto chunks = static_cast<std::int64_t>((n + cLoneChunk - 1) / cLoneChunk);
-#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (n > 4096)
+  int bad = 0;
+#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (n > 4096) reduction(| : bad)
   for (std::int64_t c = 0; c < chunks; ++c) {
     const std::size_t k0 = static_cast<std::size_t>(c) * cLoneChunk;
     const int m = static_cast<int>(std::min<std::size_t>(cLoneChunk, n - k0));
     alignas(64) double lone[cLoneChunk];
     thread_local std::vector<Kept> kept;
     keepOthers(b, s, k0, m, lone, kept);
+    if (!f(k0, m, lone, kept)) bad = 1;
+  }
+  return bad == 0;
+}
+
+}  // namespace
+
+void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads) {
+  const double h = 0.5 * dt;
+  forChunks(b, s, threads, [&](std::size_t k0, int m, const double*, const std::vector<Kept>& kept) {
     const bool contiguous = kept.empty() && b.firstSphere[k0 + static_cast<std::size_t>(m) - 1] - b.firstSphere[k0] == m - 1;
     firstHalfLone(b, s, k0, m, contiguous, g, dt);
     putBack(b, s, kept);
@@ -228,23 +239,15 @@ void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, 
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
       moveSpheres(b, s, k);
     }
-  }
+    return true;
+  });
 }
 
 bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, double maxSpeed) {
-  const std::size_t n = b.size();
   const double h = 0.5 * dt;
   const double v2max = maxSpeed * maxSpeed;
-  const auto chunks = static_cast<std::int64_t>((n + cLoneChunk - 1) / cLoneChunk);
-  int bad = 0;
-#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (n > 4096) reduction(| : bad)
-  for (std::int64_t c = 0; c < chunks; ++c) {
-    const std::size_t k0 = static_cast<std::size_t>(c) * cLoneChunk;
-    const int m = static_cast<int>(std::min<std::size_t>(cLoneChunk, n - k0));
-    alignas(64) double lone[cLoneChunk];
-    thread_local std::vector<Kept> kept;
-    keepOthers(b, s, k0, m, lone, kept);
-    if (!secondHalfLone(b, k0, m, lone, g, dt, v2max)) bad = 1;
+  return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
+    bool ok = secondHalfLone(b, k0, m, lone, g, dt, v2max);
     putBack(b, s, kept);
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
@@ -253,10 +256,10 @@ bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt,
       b.angularMomentum[k] += h * b.torque[k];
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
       // NaN fails every comparison, so !(x <= limit) also catches it.
-      if (!(b.velocity[k].squaredNorm() <= v2max) || !(b.angularMomentum[k].squaredNorm() < 1e300) || !(b.position[k].squaredNorm() < 1e300)) bad = 1;
+      if (!(b.velocity[k].squaredNorm() <= v2max) || !(b.angularMomentum[k].squaredNorm() < 1e300) || !(b.position[k].squaredNorm() < 1e300)) ok = false;
     }
-  }
-  return bad == 0;
+    return ok;
+  });
 }
 
 void moveBodySpheres(const BodyStore& b, SphereStore& s, std::size_t k) { moveSpheres(b, s, k); }
