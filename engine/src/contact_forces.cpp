@@ -432,10 +432,10 @@ void computeContactForces(WorldImpl& w) {
   if (w.table.anyTypeC) w.history.reserveRolling();  // before the threads: no allocation inside
 
   // Sphere-sphere pairs. The pair list is cut into one contiguous range per thread; each range
-  // adds its pairs' results in pair order to the spheres it owns
-  // (PairList::owner). The results for boundary spheres are held back and added after, range by
-  // range. Every sphere thus sums its contacts in pair order, so the bits do not depend on the
-  // thread count, and no per-pair result array is kept.
+  // adds its pairs' results in pair order to the spheres it owns (PairList::owner). The results
+  // for boundary spheres are held back and added after, range by range. Every sphere thus sums its
+  // contacts in pair order, so the bits do not depend on the thread count, and no per-pair result
+  // array is kept.
   std::vector<ContactEvent> pairEvents;
   if (record) pairEvents.resize(np);
   updateLiveSets(w);
