@@ -286,6 +286,7 @@ struct PairRangeSettings {
 /// active contacts.
 template <class Sink>
 std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
+  if (k0 >= k1) return 0;  // no pairs: the columns below may be empty (data() of an empty vector is null)
   const SphereStore& s = w.spheres;
   models::HertzBatch b;
   models::HertzBatchData bd;
