@@ -473,7 +473,7 @@ void computeContactForces(WorldImpl& w) {
         held.push_back({static_cast<std::int32_t>(j), -f, tj});
       }
     };
-    active += pairRange(w, rs, r0, r1, add, record ? &pairEvents[r0] : nullptr);
+    active += pairRange(w, rs, r0, r1, add, record ? pairEvents.data() + r0 : nullptr);
   }
   for (const auto& held : w.boundary)
     for (const Contribution& c : held) {
