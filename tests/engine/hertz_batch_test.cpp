@@ -89,7 +89,7 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
 
   // 32 pairs (one full batch) per round, sphere 2l and 2l+1; springs from earlier steps.
   constexpr int n = HertzBatch::cLanes;
-  int sliding = 0, capped = 0, frozen = 0, clumps = 0, checked = 0;
+  int sliding = 0, capped = 0, frozen = 0, clumps = 0, checked = 0, uniformRounds = 0, loneRounds = 0;
   double worst = 0.0;
   for (int round = 0; round < 40; ++round) {
     std::vector<Sphere> sp(2 * n);
@@ -109,7 +109,7 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
         const double m = 1e-4 * (1.0 + pos(rng));
         s->invMass = 1.0 / m;
         s->inertia = 0.4 * m * s->r * s->r * ((l % 5 == 0) ? 1e-4 : 1.0);  // tiny: the type A cap bites
-        s->simple = (l % 3 != 0);
+        s->simple = (l % 3 != 0) || (round >= 30 && round < 36);  // rounds 30-35: lone spheres only (the kernel's Lone path)
         s->off = s->simple ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 2e-3);
       }
       if (l % 11 == 0) {  // one side frozen
@@ -126,6 +126,7 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
     // Columns as the engine passes them.
     std::vector<Vec3> X, V, W, O;
     std::vector<double> R, WM, WI, IM, IN;
+    std::vector<std::uint8_t> SIMPLE;
     for (const Sphere& s : sp) {
       X.push_back(s.x);
       V.push_back(s.v);
@@ -136,6 +137,7 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
       WI.push_back(wInv(s));
       IM.push_back(s.invMass);
       IN.push_back(s.inertia);
+      SIMPLE.push_back(s.simple ? 1 : 0);
     }
     HertzBatchData d;
     d.position = X.data()->data();
@@ -147,6 +149,7 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
     d.omegaInv = WI.data();
     d.invMass = IM.data();
     d.inertia = IN.data();
+    d.simple = SIMPLE.data();
     d.params = &cols;
     d.spring = hist.data()->xi.data();
     d.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
@@ -155,10 +158,18 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
       b.i[l] = 2 * l;
       b.j[l] = 2 * l + 1;
       b.k[l] = l;
-      b.p[l] = (round * n + l) % static_cast<int>(table.size());
+      // Rounds 30-38: one parameter column for every lane (the kernel's Uniform path).
+      b.p[l] = round >= 30 ? round % static_cast<int>(table.size()) : (round * n + l) % static_cast<int>(table.size());
     }
     // Partial batches too: the last round uses fewer lanes.
     const int lanes = round == 39 ? 13 : n;
+    bool uniform = true, lone = true;
+    for (int l = 0; l < lanes; ++l) {
+      uniform &= b.p[l] == b.p[0];
+      lone &= SIMPLE[static_cast<std::size_t>(b.i[l])] && SIMPLE[static_cast<std::size_t>(b.j[l])];
+    }
+    uniformRounds += uniform ? 1 : 0;
+    loneRounds += lone ? 1 : 0;
     evaluateHertzBatch(b, lanes, d, dt);
     for (int l = 0; l < lanes; ++l) {
       const auto L = static_cast<std::size_t>(l);
@@ -192,6 +203,9 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
   }
   INFO("worst relative difference " << worst);
   CHECK(checked == 39 * n + 13);
+  // The kernel's fast paths ran too: one parameter column (rounds 30-39), lone spheres only (30-35).
+  CHECK(uniformRounds == 10);
+  CHECK(loneRounds == 6);
   // The draw exercised every regime.
   CHECK(sliding > 50);
   CHECK(capped > 10);
