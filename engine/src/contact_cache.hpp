@@ -64,7 +64,6 @@ struct PairHistory {
   std::vector<Vec3> rolling;        ///< type C spring torque (unit: N m); empty = all zero
   std::vector<std::uint8_t> state;  ///< bit 0: active, bit 1: touched (ContactHistory's flags)
 
-  std::size_t size() const { return state.size(); }
   bool active(std::size_t k) const { return (state[k] & 1) != 0; }
   /// n cleared entries; the rolling column is kept if `withRolling`.
   void reset(std::size_t n, bool withRolling) {

@@ -130,7 +130,8 @@ template <bool Contiguous>
     const double lx = L[m3] + h * T[m3], ly = L[m3 + 1] + h * T[m3 + 1], lz = L[m3 + 2] + h * T[m3 + 2];
     const double ii = I[m3];
     const double wx = lx / ii, wy = ly / ii, wz = lz / ii;
-    // q + dt/2 (0, w) (x) q, renormalised as advanceSphereOrientation() does.
+    // q + dt/2 (0, w) (x) q; one Newton step for 1/|q| takes the norm back to 1 (no sqrt, no
+    // division), an exact normalisation catches a drift above 1e-6.
     const double qx = Q[m4], qy = Q[m4 + 1], qz = Q[m4 + 2], qw = Q[m4 + 3];
     const double dw = -wx * qx - wy * qy - wz * qz;
     const double dx = wx * qw + wy * qz - wz * qy;
@@ -202,6 +203,12 @@ bool secondHalfLone(BodyStore& b, std::size_t k0, int n, const double* lone, con
   return bad == 0.0;
 }
 
+/// Half kick of a clump k: V += h (F/m + g), L += h T.
+void kick(BodyStore& b, std::size_t k, double h, const Vec3& g) {
+  b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
+  b.angularMomentum[k] += h * b.torque[k];
+}
+
 /// Runs f(k0, m, lone, kept) for every chunk of bodies [k0, k0 + m), the chunks spread over the
 /// threads; lone and kept as keepOthers() leaves them. Returns whether every call returned true.
 template <class F>
@@ -232,9 +239,8 @@ void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, 
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
       if (b.fixed[k]) continue;
-      b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
+      kick(b, k, h, g);
       b.position[k] += dt * b.velocity[k];
-      b.angularMomentum[k] += h * b.torque[k];
       b.orientation[k] = richardsonUpdate(b.orientation[k], b.inertia[k], b.angularMomentum[k], dt);
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
       moveSpheres(b, s, k);
@@ -252,8 +258,7 @@ bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt,
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
       if (b.fixed[k]) continue;
-      b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
-      b.angularMomentum[k] += h * b.torque[k];
+      kick(b, k, h, g);
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
       // NaN fails every comparison, so !(x <= limit) also catches it.
       if (!(b.velocity[k].squaredNorm() <= v2max) || !(b.angularMomentum[k].squaredNorm() < 1e300) || !(b.position[k].squaredNorm() < 1e300)) ok = false;
