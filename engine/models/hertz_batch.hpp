@@ -50,12 +50,14 @@ struct HertzBatchData {
 };
 
 /// One batch of touching sphere pairs: lane l = spheres i[l], j[l] (x_i != x_j), contact history
-/// k[l], parameter column p[l]. evaluateHertzBatch() gathers its
-/// inputs through HertzBatchData and writes every result into the lanes (contiguous stores; the
-/// caller scatters them: AVX2 has gathers but no scatters).
+/// k[l], parameter column p[l], and the geometry that the pair filter has already loaded (setGeometry).
+/// evaluateHertzBatch() gathers the other inputs through HertzBatchData and writes every result into
+/// the lanes (contiguous stores; the caller scatters them: AVX2 has gathers but no scatters).
 struct HertzBatch {
   static constexpr int cLanes = 32;
   alignas(64) std::int32_t i[cLanes], j[cLanes], k[cLanes], p[cLanes];
+  // Inputs from the filter: x_i - x_j, its squared norm, the radii, 1/m_i + 1/m_j.
+  alignas(64) double dx[cLanes], dy[cLanes], dz[cLanes], r2[cLanes], ri[cLanes], rj[cLanes], invMassSum[cLanes];
   alignas(64) double xix[cLanes], xiy[cLanes], xiz[cLanes];  ///< the updated spring (unit: m)
   alignas(64) double fx[cLanes], fy[cLanes], fz[cLanes];     ///< force on i (unit: N)
   alignas(64) double tix[cLanes], tiy[cLanes], tiz[cLanes];  ///< torque about the centre of i (unit: N m)
@@ -65,7 +67,22 @@ struct HertzBatch {
   alignas(64) double ftx[cLanes], fty[cLanes], ftz[cLanes];
 };
 
-/// Evaluates lanes [0, n) (n <= cLanes) with time step dt (unit: s).
+/// Fills the geometry inputs of lanes [0, n) from their i, j (what the pair filter writes inline).
+inline void setGeometry(HertzBatch& b, int n, const HertzBatchData& d) {
+  for (int l = 0; l < n; ++l) {
+    const double* xi = d.position + 3 * b.i[l];
+    const double* xj = d.position + 3 * b.j[l];
+    b.dx[l] = xi[0] - xj[0];
+    b.dy[l] = xi[1] - xj[1];
+    b.dz[l] = xi[2] - xj[2];
+    b.r2[l] = b.dx[l] * b.dx[l] + b.dy[l] * b.dy[l] + b.dz[l] * b.dz[l];
+    b.ri[l] = d.radius[b.i[l]];
+    b.rj[l] = d.radius[b.j[l]];
+    b.invMassSum[l] = d.invMass[b.i[l]] + d.invMass[b.j[l]];
+  }
+}
+
+/// Evaluates lanes [0, n) (n <= cLanes) with time step dt (unit: s); the geometry inputs must be set.
 void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt);
 
 }  // namespace dem::models

@@ -344,45 +344,63 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
   const bool batching = !rs.weighted, merge = rs.merge;
   int lanes = 0;
   std::size_t active = 0;
-  for (std::size_t k = k0; k < k1; ++k) {
-    const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
-    if (merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
-    const std::size_t q = static_cast<std::size_t>(mat[i]) * nMat + static_cast<std::size_t>(mat[j]);
-    if (batching && batchQ[q]) {
-      const double dx = X[3 * i] - X[3 * j], dy = X[3 * i + 1] - X[3 * j + 1], dz = X[3 * i + 2] - X[3 * j + 2];
-      const double rsum = R[i] + R[j];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const bool touching = r2 < rsum * rsum;
-      // The lane is written whether or not it is kept (no branch on touching).
-      b.i[lanes] = static_cast<std::int32_t>(i);
-      b.j[lanes] = static_cast<std::int32_t>(j);
-      b.k[lanes] = static_cast<std::int32_t>(k);
-      b.p[lanes] = static_cast<std::int32_t>(q);
-      const bool lane = touching & (r2 > 0.0) & (invMass[i] + invMass[j] > 0.0);
-      lanes += lane ? 1 : 0;
-      // The branches below are rarely taken, so the filter runs without mispredictions.
-      if (!touching & (state[k] != 0)) hist.clear(k);  // a contact that just ended
-      if (lanes == models::HertzBatch::cLanes) {
+  // Row by row (the list is sorted by i): the data of sphere i are loaded once for all its pairs.
+  const std::int32_t* rowStart = w.pairs.rowStart.data();
+  const auto iEnd = static_cast<std::size_t>(first[k1 - 1]) + 1;
+  for (auto i = static_cast<std::size_t>(first[k0]); i < iEnd; ++i) {
+    const std::size_t kb = std::max(static_cast<std::size_t>(rowStart[i]), k0);
+    const std::size_t ke = std::min(static_cast<std::size_t>(rowStart[i + 1]), k1);
+    const double pxi = X[3 * i], pyi = X[3 * i + 1], pzi = X[3 * i + 2], ri = R[i], imi = invMass[i];
+    const std::size_t qi = static_cast<std::size_t>(mat[i]) * nMat;
+    for (std::size_t k = kb; k < ke; ++k) {
+      const auto j = static_cast<std::size_t>(second[k]);
+      if (merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
+      const std::size_t q = qi + static_cast<std::size_t>(mat[j]);
+      if (batching && batchQ[q]) {
+        const double dx = pxi - X[3 * j], dy = pyi - X[3 * j + 1], dz = pzi - X[3 * j + 2];
+        const double rj = R[j];
+        const double rsum = ri + rj;
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const bool touching = r2 < rsum * rsum;
+        const double ims = imi + invMass[j];
+        // The lane is written whether or not it is kept (no branch on touching).
+        b.i[lanes] = static_cast<std::int32_t>(i);
+        b.j[lanes] = static_cast<std::int32_t>(j);
+        b.k[lanes] = static_cast<std::int32_t>(k);
+        b.p[lanes] = static_cast<std::int32_t>(q);
+        b.dx[lanes] = dx;
+        b.dy[lanes] = dy;
+        b.dz[lanes] = dz;
+        b.r2[lanes] = r2;
+        b.ri[lanes] = ri;
+        b.rj[lanes] = rj;
+        b.invMassSum[lanes] = ims;
+        const bool lane = touching & (r2 > 0.0) & (ims > 0.0);
+        lanes += lane ? 1 : 0;
+        // The branches below are rarely taken, so the filter runs without mispredictions.
+        if (!touching & (state[k] != 0)) hist.clear(k);  // a contact that just ended
+        if (lanes == models::HertzBatch::cLanes) {
+          flush(lanes);
+          active += static_cast<std::size_t>(lanes);
+          lanes = 0;
+        }
+        if (lane | !touching) continue;
+        // Touching but not for the batch (coincident centres, two frozen bodies): scalar path.
+      }
+      if (lanes > 0) {
         flush(lanes);
         active += static_cast<std::size_t>(lanes);
         lanes = 0;
       }
-      if (lane | !touching) continue;
-      // Touching but not for the batch (coincident centres, two frozen bodies): scalar path.
+      PairResult r;
+      const double sc = rs.weighted ? w.pairScale[k] : 1.0, dsc = rs.weighted ? w.pairDampScale[k] : 1.0;
+      ContactHistory h = hist.get(k);
+      const bool on = spherePair(w, i, j, h, rs.dt, rs.invDt, r, ev ? &ev[k - k0] : nullptr, sc, dsc);
+      hist.set(k, h);
+      if (!on) continue;
+      ++active;
+      sink(i, j, r.force, r.torqueI, r.torqueJ);
     }
-    if (lanes > 0) {
-      flush(lanes);
-      active += static_cast<std::size_t>(lanes);
-      lanes = 0;
-    }
-    PairResult r;
-    const double sc = rs.weighted ? w.pairScale[k] : 1.0, dsc = rs.weighted ? w.pairDampScale[k] : 1.0;
-    ContactHistory h = hist.get(k);
-    const bool on = spherePair(w, i, j, h, rs.dt, rs.invDt, r, ev ? &ev[k - k0] : nullptr, sc, dsc);
-    hist.set(k, h);
-    if (!on) continue;
-    ++active;
-    sink(i, j, r.force, r.torqueI, r.torqueJ);
   }
   if (lanes > 0) {
     flush(lanes);

@@ -1,6 +1,7 @@
 // The batched Hertz-Mindlin kernel (models/hertz_batch.hpp). One loop over the lanes, written so
 // that the compiler vectorises it (#pragma omp simd; every branch of the scalar sub-models is a
-// select here; sphere data are gathered by index inside the loop). Compiled for AVX-512, AVX2
+// select here; the pair filter hands over the geometry in the lanes, and the other sphere data are
+// gathered by index inside the loop). Compiled for AVX-512, AVX2
 // and the x86-64 baseline, picked at load time (target_clones): the same lane arithmetic (IEEE
 // +, *, /, sqrt, no contraction into FMA) on every clone, so a run's bits do not depend on the
 // clone or on a contact's lane.
@@ -43,7 +44,7 @@ template <bool Uniform, bool Lone>
   const double *tdrC = pc.tangentialDampRatio.data(), *muC = pc.mu.data(), *muRC = pc.muR.data();
   const double *totalC = pc.totalNormal.data(), *clipC = pc.clip.data(), *rescaleC = pc.rescale.data();
   const double* capC = pc.torqueCap.data();
-  const double *X = d.position, *V = d.velocity, *W = d.omega, *O = d.comOffset;
+  const double *V = d.velocity, *W = d.omega, *O = d.comOffset;
   const double* S = d.spring;
   const int ss = d.springStride;
   const int q0 = b.p[0];
@@ -51,12 +52,11 @@ template <bool Uniform, bool Lone>
   for (int l = 0; l < n; ++l) {
     const int i3 = 3 * b.i[l], j3 = 3 * b.j[l], i = b.i[l], j = b.j[l], q = Uniform ? q0 : b.p[l], s0 = ss * b.k[l];
     // Geometry (physics.md 0): unit normal j -> i, overlap, effective radius, contact arms.
-    const double dx = X[i3] - X[j3], dy = X[i3 + 1] - X[j3 + 1], dz = X[i3 + 2] - X[j3 + 2];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double dist = std::sqrt(r2);
+    const double dx = b.dx[l], dy = b.dy[l], dz = b.dz[l];
+    const double dist = std::sqrt(b.r2[l]);
     const double inv = 1.0 / dist;
     const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-    const double ri = d.radius[i], rj = d.radius[j];
+    const double ri = b.ri[l], rj = b.rj[l];
     const double rsum = ri + rj;
     const double delta = rsum - dist;
     const double rStar = ri * rj / rsum;
@@ -72,7 +72,7 @@ template <bool Uniform, bool Lone>
     const double vcjy = V[j3 + 1] + (wjz * rcjx - wjx * rcjz);
     const double vcjz = V[j3 + 2] + (wjx * rcjy - wjy * rcjx);
     const double vrx = vcix - vcjx, vry = vciy - vcjy, vrz = vciz - vcjz;
-    const double mStar = 1.0 / (d.invMass[i] + d.invMass[j]);
+    const double mStar = 1.0 / b.invMassSum[l];
     const double vn = vrx * nx + vry * ny + vrz * nz;
     const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
 

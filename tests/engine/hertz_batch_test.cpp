@@ -170,6 +170,7 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
     }
     uniformRounds += uniform ? 1 : 0;
     loneRounds += lone ? 1 : 0;
+    setGeometry(b, lanes, d);
     evaluateHertzBatch(b, lanes, d, dt);
     for (int l = 0; l < lanes; ++l) {
       const auto L = static_cast<std::size_t>(l);
