@@ -162,6 +162,7 @@ void registerExtraCommands(CLI::App& app) {
   settle->add_option("--settle-steps", so->settleSteps, "settling steps before timing");
   settle->add_option("--particle", so->particle, "sphere, clump9 (9-sphere clumps) or bonded (lattice neighbours bonded at t = 0)");
   settle->add_option("--peer-ranks", so->peerRanks, "MPI ranks for LIGGGHTS");
+  settle->add_option("--repeat", so->repeats, "rounds of ours and LIGGGHTS, alternating; medians printed last")->check(CLI::Range(1, 20));
   auto noPeer = std::make_shared<bool>(false);
   settle->add_flag("--no-peer", *noPeer, "do not run LIGGGHTS beside ours");
   settle->callback([so, noPeer] {

@@ -188,7 +188,7 @@ SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) 
   return r;
 }
 
-double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log) {
+double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log, bool reuseSettled) {
   std::string out;
   if (runCommand("command -v liggghts", out) != 0) {
     log << "  peer: liggghts not installed (apt-get install liggghts openmpi-bin); skipped\n";
@@ -221,10 +221,14 @@ double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log) {
   }
   const std::string rst = work + "/ligg_N" + nReq + ".restart";
   const std::string mpi = o.peerRanks > 1 ? fmt::format("mpirun --allow-run-as-root --oversubscribe -np {} ", o.peerRanks) : "";
-  log << "  peer: LIGGGHTS settle (phase A, " << o.settleSteps << " steps) ...\n";
-  if (runCommand(cd + mpi + fmt::format("liggghts -in ligg_settle.in -var N {} -var NSETTLE {} -var RST {} -log none", nReq, o.settleSteps, rst), out) != 0) {
-    log << "  peer: settle failed:\n" << out << "\n";
-    return -1.0;
+  if (reuseSettled && std::filesystem::exists(rst)) {
+    log << "  peer: LIGGGHTS settled restart of the last round reused\n";
+  } else {
+    log << "  peer: LIGGGHTS settle (phase A, " << o.settleSteps << " steps) ...\n";
+    if (runCommand(cd + mpi + fmt::format("liggghts -in ligg_settle.in -var N {} -var NSETTLE {} -var RST {} -log none", nReq, o.settleSteps, rst), out) != 0) {
+      log << "  peer: settle failed:\n" << out << "\n";
+      return -1.0;
+    }
   }
   const int steps = o.steps > 0 ? o.steps : defaultSteps(n);
   if (runCommand(cd + mpi + fmt::format("liggghts -in ligg_time.in -var RST {} -var NRUN {} -var NREP {} -log none", rst, steps, o.blocks), out) != 0) {
@@ -250,19 +254,50 @@ double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log) {
   return static_cast<double>(atoms) / perStep[perStep.size() / 2];
 }
 
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string spread(const std::vector<double>& v, const char* unit) {
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  return fmt::format("median {:.2f}{}, range {:.2f}-{:.2f}", median(v), unit, *lo, *hi);
+}
+
+}  // namespace
+
 int runSettleBench(const SettleBenchOptions& o) {
   try {
+    if (o.repeats < 1 || o.repeats > 20) throw std::runtime_error(fmt::format("bench settle: --repeat {} must be in 1-20", o.repeats));
     std::cout << fmt::format("settle benchmark: lattice {}, {} thread(s), particle '{}'\n", o.lattice, o.threads, o.particle);
-    const SettleBenchResult r = measureSettle(o, std::cout);
-    std::cout << fmt::format("ours:  N = {} bodies ({} spheres), settled bed {:.3e} particle-steps/s ({:.1f} ns/particle-step), "
-                             "flowing (settling) {:.3e} particle-steps/s, {} contacts, {} bonds ({} broken), {:.0f} B/particle, {} rebuilds in timed blocks\n",
-                             r.particles, r.spheres, r.settledRate, 1e9 / r.settledRate, r.settleRate, r.contacts, r.bonds, r.brokenBonds, r.memoryPerParticle,
-                             r.rebuildsSettled);
-    if (o.runPeer) {
-      const double peer = measurePeerSettle(o, std::cout);
-      if (peer > 0.0) {
-        std::cout << fmt::format("peer:  LIGGGHTS {} rank(s) {:.3e} particle-steps/s\n", o.peerRanks, peer);
-        std::cout << fmt::format("ratio: ours / LIGGGHTS = {:.2f}\n", r.settledRate / peer);
+    std::vector<double> oursNs, peerNs, ratios;
+    for (int round = 0; round < o.repeats; ++round) {
+      if (o.repeats > 1) std::cout << fmt::format("round {} of {}\n", round + 1, o.repeats);
+      const SettleBenchResult r = measureSettle(o, std::cout);
+      std::cout << fmt::format("ours:  N = {} bodies ({} spheres), settled bed {:.3e} particle-steps/s ({:.1f} ns/particle-step), "
+                               "flowing (settling) {:.3e} particle-steps/s, {} contacts, {} bonds ({} broken), {:.0f} B/particle, {} rebuilds in timed blocks\n",
+                               r.particles, r.spheres, r.settledRate, 1e9 / r.settledRate, r.settleRate, r.contacts, r.bonds, r.brokenBonds,
+                               r.memoryPerParticle, r.rebuildsSettled);
+      std::cout.flush();
+      oursNs.push_back(1e9 / r.settledRate);
+      if (!o.runPeer) continue;
+      const double peer = measurePeerSettle(o, std::cout, round > 0);
+      if (peer <= 0.0) continue;
+      std::cout << fmt::format("peer:  LIGGGHTS {} rank(s) {:.3e} particle-steps/s ({:.1f} ns/particle-step)\n", o.peerRanks, peer, 1e9 / peer);
+      std::cout << fmt::format("ratio: ours / LIGGGHTS = {:.2f}\n", r.settledRate / peer);
+      std::cout.flush();
+      peerNs.push_back(1e9 / peer);
+      ratios.push_back(r.settledRate / peer);
+    }
+    if (o.repeats > 1) {
+      std::cout << fmt::format("summary of {} rounds: ours {} ns/particle-step\n", o.repeats, spread(oursNs, ""));
+      if (!ratios.empty()) {
+        std::cout << fmt::format("summary: LIGGGHTS {} ns/particle-step\n", spread(peerNs, ""));
+        std::cout << fmt::format("summary: ratio ours / LIGGGHTS of each round {}; ratio of the medians {:.2f}\n", spread(ratios, ""),
+                                 median(peerNs) / median(oursNs));
       }
     }
     return 0;

@@ -14,6 +14,7 @@ struct SettleBenchOptions {
   int warmupSteps = 200;      ///< phase B warm-up
   int steps = 0;              ///< steps per timed block; 0 = as the peers: 2000 (N <= 20k), 1000 (<= 100k), else 500
   int blocks = 3;             ///< timed blocks (the median is reported)
+  int repeats = 1;            ///< rounds of (ours, peer), alternating, for medians on a noisy machine (1-20)
   bool runPeer = true;        ///< also run LIGGGHTS (if installed) on the same lattice, same invocation
   int peerRanks = 1;          ///< MPI ranks for the peer (1 = serial `liggghts`)
   std::string peerDir;        ///< folder with ligg_*.in; empty = $SEEDLAB_SHARED_DIR/bench/peers or ../shared/bench/peers
@@ -40,10 +41,14 @@ struct SettleBenchResult {
 SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log);
 
 /// Runs the peer (LIGGGHTS) settle + time decks on the same lattice; returns particle-steps/s or
-/// a negative value if the peer is not available (the reason is written to log).
-double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log);
+/// a negative value if the peer is not available (the reason is written to log). With
+/// `reuseSettled`, a settled restart left by an earlier call for the same lattice is timed again
+/// instead of settling anew (the settling is untimed for the peer).
+double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log, bool reuseSettled = false);
 
-/// The whole benchmark: ours, the peer, the ratio, printed to stdout. Returns 0 on success.
+/// The whole benchmark: ours, the peer, the ratio, printed to stdout; with o.repeats > 1 the pair
+/// runs that many times, alternating, and the medians and the median of the paired ratios are
+/// printed last. Returns 0 on success.
 int runSettleBench(const SettleBenchOptions& o);
 
 }  // namespace dem::bench
