@@ -262,9 +262,9 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::string spread(const std::vector<double>& v, const char* unit) {
+std::string spread(const std::vector<double>& v) {
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-  return fmt::format("median {:.2f}{}, range {:.2f}-{:.2f}", median(v), unit, *lo, *hi);
+  return fmt::format("median {:.2f}, range {:.2f}-{:.2f}", median(v), *lo, *hi);
 }
 
 }  // namespace
@@ -293,10 +293,10 @@ int runSettleBench(const SettleBenchOptions& o) {
       ratios.push_back(r.settledRate / peer);
     }
     if (o.repeats > 1) {
-      std::cout << fmt::format("summary of {} rounds: ours {} ns/particle-step\n", o.repeats, spread(oursNs, ""));
+      std::cout << fmt::format("summary of {} rounds: ours {} ns/particle-step\n", o.repeats, spread(oursNs));
       if (!ratios.empty()) {
-        std::cout << fmt::format("summary: LIGGGHTS {} ns/particle-step\n", spread(peerNs, ""));
-        std::cout << fmt::format("summary: ratio ours / LIGGGHTS of each round {}; ratio of the medians {:.2f}\n", spread(ratios, ""),
+        std::cout << fmt::format("summary: LIGGGHTS {} ns/particle-step\n", spread(peerNs));
+        std::cout << fmt::format("summary: ratio ours / LIGGGHTS of each round {}; ratio of the medians {:.2f}\n", spread(ratios),
                                  median(peerNs) / median(oursNs));
       }
     }

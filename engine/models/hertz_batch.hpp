@@ -34,6 +34,8 @@ struct HertzParamColumns {
 /// Where the batch reads its spheres and writes its results (raw columns: Vec3 arrays are three
 /// doubles per entry).
 struct HertzBatchData {
+  // position, radius and invMass feed setGeometry (the pair filter's geometry); the kernel itself
+  // reads them from the lanes.
   const double* position = nullptr;   ///< sphere centres, stride 3 (unit: m)
   const double* velocity = nullptr;   ///< stride 3 (unit: m/s)
   const double* omega = nullptr;      ///< angular velocity of the owning body, stride 3 (unit: rad/s)
