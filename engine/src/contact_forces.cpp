@@ -460,64 +460,72 @@ void computeContactForces(WorldImpl& w) {
   updateLiveSets(w);
   const std::size_t nLive = w.liveAll ? ns : w.liveSpheres.size();
   auto liveSphere = [&](std::size_t idx) { return w.liveAll ? idx : static_cast<std::size_t>(w.liveSpheres[idx]); };
-#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1 && nLive > 4096)
-  for (std::int64_t idx = 0; idx < static_cast<std::int64_t>(nLive); ++idx) {
-    const std::size_t k = liveSphere(static_cast<std::size_t>(idx));
-    s.force[k].setZero();
-    s.torque[k].setZero();
-  }
   constexpr std::size_t cMinPairsPerRange = 128;  // below this, one range (the tests' small beds still split)
   const int ranges = nt > 1 && np >= cMinPairsPerRange * static_cast<std::size_t>(nt) ? nt : 1;
   if (ranges > 1) updatePairOwners(w.pairs, ns, ranges);
   const std::int16_t* owner = ranges > 1 ? w.pairs.owner.data() : nullptr;
   w.boundary.resize(static_cast<std::size_t>(ranges));
-#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(+ : active) if (ranges > 1)
-  for (int t = 0; t < ranges; ++t) {
-    const std::size_t r0 = np * static_cast<std::size_t>(t) / static_cast<std::size_t>(ranges);
-    const std::size_t r1 = np * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(ranges);
-    std::vector<Contribution>& held = w.boundary[static_cast<std::size_t>(t)];
-    held.clear();
-    auto add = [&](std::size_t i, std::size_t j, const Vec3& f, const Vec3& ti, const Vec3& tj) {
-      if (!owner || owner[i] == t) {
-        s.force[i] += f;
-        s.torque[i] += ti;
-      } else {
-        held.push_back({static_cast<std::int32_t>(i), f, ti});
+  std::vector<std::vector<ContactEvent>> wallEvents;
+  if (record) wallEvents.resize(nwp);
+  std::vector<int> wallCount(nwp, 0);
+  // One parallel region: the forces are zeroed, then each thread takes its pair range and goes on
+  // to the wall entries without waiting; the entries are handed out in small dynamic chunks, so the
+  // thread whose pairs took longer takes fewer entries. Every result goes to a slot of its own
+  // (sphere of an owned range, held contribution, wall entry), so the bits do not depend on who
+  // computes what.
+  const bool parallel = nt > 1 && (ranges > 1 || nLive > 4096 || nwp > 256);
+#pragma omp parallel num_threads(nt) if (parallel) reduction(+ : active)
+  {
+#pragma omp for schedule(static)
+    for (std::int64_t idx = 0; idx < static_cast<std::int64_t>(nLive); ++idx) {
+      const std::size_t k = liveSphere(static_cast<std::size_t>(idx));
+      s.force[k].setZero();
+      s.torque[k].setZero();
+    }
+#pragma omp for schedule(static, 1) nowait
+    for (int t = 0; t < ranges; ++t) {
+      const std::size_t r0 = np * static_cast<std::size_t>(t) / static_cast<std::size_t>(ranges);
+      const std::size_t r1 = np * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(ranges);
+      std::vector<Contribution>& held = w.boundary[static_cast<std::size_t>(t)];
+      held.clear();
+      auto add = [&](std::size_t i, std::size_t j, const Vec3& f, const Vec3& ti, const Vec3& tj) {
+        if (!owner || owner[i] == t) {
+          s.force[i] += f;
+          s.torque[i] += ti;
+        } else {
+          held.push_back({static_cast<std::int32_t>(i), f, ti});
+        }
+        if (!owner || owner[j] == t) {
+          s.force[j] -= f;
+          s.torque[j] += tj;
+        } else {
+          held.push_back({static_cast<std::int32_t>(j), -f, tj});
+        }
+      };
+      active += pairRange(w, rs, r0, r1, add, record ? pairEvents.data() + r0 : nullptr);
+    }
+    // Sphere-wall entries.
+#pragma omp for schedule(dynamic, 32) nowait
+    for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
+      const auto e = static_cast<std::size_t>(ee);
+      WallResult r2;
+      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) {
+        w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
+        continue;  // wallCount[e] stays 0
       }
-      if (!owner || owner[j] == t) {
-        s.force[j] -= f;
-        s.torque[j] += tj;
-      } else {
-        held.push_back({static_cast<std::int32_t>(j), -f, tj});
-      }
-    };
-    active += pairRange(w, rs, r0, r1, add, record ? pairEvents.data() + r0 : nullptr);
+      sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
+                 w.wallHistory[e], dt, invDt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
+      w.wallForces.force[e] = r2.force;
+      w.wallForces.torque[e] = r2.torque;
+      w.wallForces.wallTorque[e] = r2.wallTorque;
+      wallCount[e] = r2.contacts;
+    }
   }
   for (const auto& held : w.boundary)
     for (const Contribution& c : held) {
       s.force[static_cast<std::size_t>(c.sphere)] += c.force;
       s.torque[static_cast<std::size_t>(c.sphere)] += c.torque;
     }
-
-  // Sphere-wall entries.
-  std::vector<std::vector<ContactEvent>> wallEvents;
-  if (record) wallEvents.resize(nwp);
-  std::vector<int> wallCount(nwp, 0);
-#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1 && nwp > 256)
-  for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
-    const auto e = static_cast<std::size_t>(ee);
-    WallResult r2;
-    if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) {
-      w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
-      continue;  // wallCount[e] stays 0
-    }
-    sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
-               w.wallHistory[e], dt, invDt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
-    w.wallForces.force[e] = r2.force;
-    w.wallForces.torque[e] = r2.torque;
-    w.wallForces.wallTorque[e] = r2.wallTorque;
-    wallCount[e] = r2.contacts;
-  }
   for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
 
   // Wall contacts, after the pairs (the order of the sums is fixed).
