@@ -45,10 +45,11 @@ struct MindlinTangential {
         const double limit = p.mu * std::abs(p.coulomb == Coulomb::ElasticOnly ? out.fnLimit : out.fn);
         const double fs2 = fSpring.squaredNorm();
         if (fs2 > limit * limit) {
-          // Sliding (variant A/B): F_t = mu |F_n| (-xi/|xi|), xi = -F_t/S_t, no tangential damping.
-          const double fs = std::sqrt(fs2);
-          out.ft = fSpring * (limit / fs);
-          h.xi = (st > 0.0) ? Vec3(-out.ft / st) : Vec3(Vec3::Zero());
+          // Sliding (variant A/B): F_t = mu |F_n| (-xi/|xi|), xi = -F_t/S_t = xi mu |F_n| / |S_t xi|
+          // (sliding implies S_t > 0), no tangential damping.
+          const double scale = limit / std::sqrt(fs2);
+          out.ft = fSpring * scale;
+          h.xi *= scale;
         } else {
           out.ft = fSpring - ct * vt;
         }

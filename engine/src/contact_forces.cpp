@@ -72,8 +72,9 @@ struct PairResult {
   in.forceScale = forceScale;
   in.dampMassScale = dampMassScale;
   if (p.law == models::LawId::HertzCdt || p.law == models::LawId::HertzJkrCdt) {
-    in.leverI = s.simple[i] ? ai : (s.comOffset[i] + rci).norm();
-    in.leverJ = s.simple[j] ? aj : (s.comOffset[j] + rcj).norm();
+    // A sphere centred on its body's centre of mass (every lone sphere) has the lever a_i.
+    in.leverI = s.comOffset[i] == Vec3::Zero() ? ai : (s.comOffset[i] + rci).norm();
+    in.leverJ = s.comOffset[j] == Vec3::Zero() ? aj : (s.comOffset[j] + rcj).norm();
     in.omegaMagI = s.omegaMag[i];
     in.omegaMagJ = s.omegaMag[j];
     in.omegaInvI = s.omegaInv[i];

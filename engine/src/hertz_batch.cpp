@@ -113,13 +113,11 @@ template <bool Uniform, bool Lone>
     const double ftx = slide ? fsx * scale : fsx - ct * vtx;
     const double fty = slide ? fsy * scale : fsy - ct * vty;
     const double ftz = slide ? fsz * scale : fsz - ct * vtz;
-    // Sliding: the spring is set back to the limit, xi = -F_t / S_t (a blend with the exact
-    // weights 0 and 1).
-    const double invSt = st > 0.0 ? 1.0 / st : 0.0;
-    const double wSlide = slide ? 1.0 : 0.0, wStick = 1.0 - wSlide;
-    b.xix[l] = wSlide * (-ftx * invSt) + wStick * xx;
-    b.xiy[l] = wSlide * (-fty * invSt) + wStick * xy;
-    b.xiz[l] = wSlide * (-ftz * invSt) + wStick * xz;
+    // Sliding: the spring is set back to the limit, xi = -F_t / S_t = xi |F_t| / |S_t xi|, the
+    // scale of the force (no division by S_t; sliding implies S_t > 0).
+    b.xix[l] = slide ? xx * scale : xx;
+    b.xiy[l] = slide ? xy * scale : xy;
+    b.xiz[l] = slide ? xz * scale : xz;
 
     // Type A rolling torque on each body (rolling_cdt.hpp): lever = contact point to the body's
     // centre of mass (a lone sphere's comOffset is zero); capped so that one step cannot reverse
@@ -128,8 +126,11 @@ template <bool Uniform, bool Lone>
     const double ojx = Lone ? 0.0 : O[j3], ojy = Lone ? 0.0 : O[j3 + 1], ojz = Lone ? 0.0 : O[j3 + 2];
     const double lix = oix + rcix, liy = oiy + rciy, liz = oiz + rciz;
     const double ljx = ojx + rcjx, ljy = ojy + rcjy, ljz = ojz + rcjz;
-    const double leverI = std::sqrt(lix * lix + liy * liy + liz * liz);
-    const double leverJ = std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
+    // A sphere centred on its body's centre of mass (every lone sphere) has the lever a_i, as in
+    // the scalar path: no square root, and the same bits on either path of the template.
+    const bool centredI = (oix == 0.0) & (oiy == 0.0) & (oiz == 0.0), centredJ = (ojx == 0.0) & (ojy == 0.0) & (ojz == 0.0);
+    const double leverI = Lone || centredI ? ai : std::sqrt(lix * lix + liy * liy + liz * liz);
+    const double leverJ = Lone || centredJ ? aj : std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
     const double muFn = muRC[q] * std::abs(fnEl);
     const double wMagI = d.omegaMag[i], wMagJ = d.omegaMag[j], inI = d.inertia[i], inJ = d.inertia[j];
     const double wInvI = d.omegaInv[i], wInvJ = d.omegaInv[j];  // loaded unconditionally: selects, not branches
