@@ -470,7 +470,8 @@ void computeContactForces(WorldImpl& w) {
   if (record) wallEvents.resize(nwp);
   std::vector<int> wallCount(nwp, 0);
   // One parallel region: the forces are zeroed, then each thread takes its pair range and goes on
-  // to the wall entries without waiting; the entries are handed out in small dynamic chunks, so the
+  // to the wall entries without waiting; the entries are handed out in dynamic chunks (256: smaller
+  // chunks share more cache lines between the threads and cost more than they balance), so the
   // thread whose pairs took longer takes fewer entries. Every result goes to a slot of its own
   // (sphere of an owned range, held contribution, wall entry), so the bits do not depend on who
   // computes what.
@@ -506,7 +507,7 @@ void computeContactForces(WorldImpl& w) {
       active += pairRange(w, rs, r0, r1, add, record ? pairEvents.data() + r0 : nullptr);
     }
     // Sphere-wall entries.
-#pragma omp for schedule(dynamic, 32) nowait
+#pragma omp for schedule(dynamic, 256) nowait
     for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
       const auto e = static_cast<std::size_t>(ee);
       WallResult r2;
