@@ -285,8 +285,9 @@ struct PairRangeSettings {
 /// pairs of a batchable law go through the batch kernel, the others through spherePair(); a
 /// pending batch is flushed before a scalar pair so that the order holds. Returns the number of
 /// active contacts.
-template <class Sink>
-std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
+/// OneLaw: a single material whose pairs the batch takes (q = 0 for every pair, no material loads).
+template <bool OneLaw, class Sink>
+std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
   if (k0 >= k1) return 0;  // no pairs: the columns below may be empty (data() of an empty vector is null)
   const SphereStore& s = w.spheres;
   models::HertzBatch b;
@@ -352,12 +353,12 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
     const std::size_t kb = std::max(static_cast<std::size_t>(rowStart[i]), k0);
     const std::size_t ke = std::min(static_cast<std::size_t>(rowStart[i + 1]), k1);
     const double pxi = X[3 * i], pyi = X[3 * i + 1], pzi = X[3 * i + 2], ri = R[i], imi = invMass[i];
-    const std::size_t qi = static_cast<std::size_t>(mat[i]) * nMat;
+    const std::size_t qi = OneLaw ? 0 : static_cast<std::size_t>(mat[i]) * nMat;
     for (std::size_t k = kb; k < ke; ++k) {
       const auto j = static_cast<std::size_t>(second[k]);
-      if (merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
-      const std::size_t q = qi + static_cast<std::size_t>(mat[j]);
-      if (batching && batchQ[q]) {
+      if (!OneLaw && merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
+      const std::size_t q = OneLaw ? 0 : qi + static_cast<std::size_t>(mat[j]);
+      if (OneLaw || (batching && batchQ[q])) {
         const double dx = pxi - X[3 * j], dy = pyi - X[3 * j + 1], dz = pzi - X[3 * j + 2];
         const double rj = R[j];
         const double rsum = ri + rj;
@@ -408,6 +409,12 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
     active += static_cast<std::size_t>(lanes);
   }
   return active;
+}
+
+template <class Sink>
+std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
+  const bool oneLaw = !rs.weighted && !rs.merge && w.table.count == 1 && w.table.batchable[0];
+  return oneLaw ? pairRangeT<true>(w, rs, k0, k1, sink, ev) : pairRangeT<false>(w, rs, k0, k1, sink, ev);
 }
 
 /// PairList::owner for `ranges` contiguous pair ranges [np t / ranges, np (t + 1) / ranges).
