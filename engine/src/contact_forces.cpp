@@ -323,8 +323,14 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
     for (int l = 0; l < n; ++l) {
       xi[b.k[l]] = Vec3(b.xix[l], b.xiy[l], b.xiz[l]);
       state[b.k[l]] |= 1;  // active
-      sink(static_cast<std::size_t>(b.i[l]), static_cast<std::size_t>(b.j[l]), Vec3(b.fx[l], b.fy[l], b.fz[l]),
-           Vec3(b.tix[l], b.tiy[l], b.tiz[l]), Vec3(b.tjx[l], b.tjy[l], b.tjz[l]));
+    }
+    // A loop of its own, with a local copy of the sink: the byte stores above, and the vector
+    // stores of Eigen, may alias anything, and would make the sink reload its pointers after each.
+    auto add = sink;
+    const models::HertzBatch& c = b;
+    for (int l = 0; l < n; ++l) {
+      add(static_cast<std::size_t>(c.i[l]), static_cast<std::size_t>(c.j[l]), Vec3(c.fx[l], c.fy[l], c.fz[l]),
+          Vec3(c.tix[l], c.tiy[l], c.tiz[l]), Vec3(c.tjx[l], c.tjy[l], c.tjz[l]));
     }
     if (ev) {
       for (int l = 0; l < n; ++l) {
@@ -497,16 +503,19 @@ void computeContactForces(WorldImpl& w) {
       const std::size_t r1 = np * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(ranges);
       std::vector<Contribution>& held = w.boundary[static_cast<std::size_t>(t)];
       held.clear();
-      auto add = [&](std::size_t i, std::size_t j, const Vec3& f, const Vec3& ti, const Vec3& tj) {
+      // The columns as raw doubles, captured by value: Eigen's vector stores may alias anything,
+      // so through s the compiler would reload every pointer after each store.
+      auto add = [F = s.force.data()->data(), T = s.torque.data()->data(), owner, t, &held](std::size_t i, std::size_t j, const Vec3& f,
+                                                                                         const Vec3& ti, const Vec3& tj) __attribute__((always_inline)) {
         if (!owner || owner[i] == t) {
-          s.force[i] += f;
-          s.torque[i] += ti;
+          F[3 * i] += f.x(), F[3 * i + 1] += f.y(), F[3 * i + 2] += f.z();
+          T[3 * i] += ti.x(), T[3 * i + 1] += ti.y(), T[3 * i + 2] += ti.z();
         } else {
           held.push_back({static_cast<std::int32_t>(i), f, ti});
         }
         if (!owner || owner[j] == t) {
-          s.force[j] -= f;
-          s.torque[j] += tj;
+          F[3 * j] -= f.x(), F[3 * j + 1] -= f.y(), F[3 * j + 2] -= f.z();
+          T[3 * j] += tj.x(), T[3 * j + 1] += tj.y(), T[3 * j + 2] += tj.z();
         } else {
           held.push_back({static_cast<std::int32_t>(j), -f, tj});
         }
