@@ -504,9 +504,11 @@ void computeContactForces(WorldImpl& w) {
       std::vector<Contribution>& held = w.boundary[static_cast<std::size_t>(t)];
       held.clear();
       // The columns as raw doubles, captured by value: Eigen's vector stores may alias anything,
-      // so through s the compiler would reload every pointer after each store.
-      auto add = [F = s.force.data()->data(), T = s.torque.data()->data(), owner, t, &held](std::size_t i, std::size_t j, const Vec3& f,
-                                                                                         const Vec3& ti, const Vec3& tj) __attribute__((always_inline)) {
+      // so through s the compiler would reload every pointer after each store. (No spheres: no
+      // pairs, and data() is null.)
+      double* const F = s.force.empty() ? nullptr : s.force.data()->data();
+      double* const T = s.torque.empty() ? nullptr : s.torque.data()->data();
+      auto add = [F, T, owner, t, &held](std::size_t i, std::size_t j, const Vec3& f, const Vec3& ti, const Vec3& tj) __attribute__((always_inline)) {
         if (!owner || owner[i] == t) {
           F[3 * i] += f.x(), F[3 * i + 1] += f.y(), F[3 * i + 2] += f.z();
           T[3 * i] += ti.x(), T[3 * i + 1] += ti.y(), T[3 * i + 2] += ti.z();
