@@ -47,6 +47,18 @@ TEST_CASE("Two identical runs give identical bits, for 1 and 2 threads alike", "
   CHECK(w.contacts().size() == w.activeContactCount());
 }
 
+TEST_CASE("A bed of one material gives the same bits through the one-material pair filter as through the general one", "[engine]") {
+  // The contact law must not depend on a material that no particle uses: a second, unused
+  // material switches the engine from the filter without material lookups to the general one.
+  World one = makeBed(1);
+  World two = makeBed(1);
+  two.addMaterial(verify::seedMaterial());
+  REQUIRE(one.advance(0.03));
+  REQUIRE(two.advance(0.03));
+  REQUIRE(one.activeContactCount() > 100);
+  CHECK(sameBits(stateWords(one), stateWords(two)));
+}
+
 TEST_CASE("Merged multi-contacts are deterministic across thread counts and restart to the same bits", "[engine]") {
   std::vector<double> ref;
   for (int threads : {2, 1}) {
