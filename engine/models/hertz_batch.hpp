@@ -31,18 +31,27 @@ struct HertzParamColumns {
   void build(const std::vector<PairParams>& params);
 };
 
+/// A sphere's motion, as the engine stores it (SphereStore::motion): one cache line per sphere,
+/// so that the kernel's gathers for a sphere j touch one line instead of one per quantity. The
+/// kernel reads it as eight doubles: velocity at 0, omega at 3, |omega| at 6, 1/|omega| at 7 (Vec3
+/// is three doubles with no padding).
+struct alignas(64) SphereMotion {
+  Vec3 velocity = Vec3::Zero();  ///< of the sphere centre (unit: m/s)
+  Vec3 omega = Vec3::Zero();     ///< angular velocity of the owning body (unit: rad/s)
+  double omegaMag = 0.0;         ///< |omega| (unit: rad/s)
+  double omegaInv = 0.0;         ///< 1/|omega|, 0 when |omega| is below 1e-12 rad/s (unit: s/rad)
+};
+static_assert(sizeof(SphereMotion) == 64 && sizeof(Vec3) == 3 * sizeof(double));
+
 /// Where the batch reads its spheres and writes its results (raw columns: Vec3 arrays are three
 /// doubles per entry).
 struct HertzBatchData {
   // position, radius and invMass feed setGeometry (the pair filter's geometry); the kernel itself
   // reads them from the lanes.
   const double* position = nullptr;   ///< sphere centres, stride 3 (unit: m)
-  const double* velocity = nullptr;   ///< stride 3 (unit: m/s)
-  const double* omega = nullptr;      ///< angular velocity of the owning body, stride 3 (unit: rad/s)
+  const SphereMotion* motion = nullptr;
   const double* comOffset = nullptr;  ///< centre - body centre of mass, stride 3 (unit: m)
   const double* radius = nullptr;
-  const double* omegaMag = nullptr;   ///< |omega|
-  const double* omegaInv = nullptr;   ///< 1/|omega|, 0 below 1e-12 rad/s
   const double* invMass = nullptr;    ///< 1 / body mass, 0 = frozen (never both of a pair)
   const double* inertia = nullptr;    ///< scalar moment for the type A cap (0 = none)
   const std::uint8_t* simple = nullptr;  ///< 1 = a lone sphere (comOffset 0); nullptr = unknown

@@ -64,8 +64,8 @@ void computeBondForces(WorldImpl& w) {
     // Contact point x_c = x_j + (R_j - delta/2) n (physics.md 0), also for a gap (delta < 0).
     const Vec3 rcj = (s.radius[j] - 0.5 * delta) * n;
     const Vec3 rci = rcj + s.position[j] - s.position[i];
-    const Vec3 vRel = (s.velocity[i] + s.omega[i].cross(rci)) - (s.velocity[j] + s.omega[j].cross(rcj));
-    const Vec3 wRel = s.omega[i] - s.omega[j];
+    const Vec3 vRel = (s.motion[i].velocity + s.motion[i].omega.cross(rci)) - (s.motion[j].velocity + s.motion[j].omega.cross(rcj));
+    const Vec3 wRel = s.motion[i].omega - s.motion[j].omega;
     const models::BondLoad load = models::updateBond(b.state, *w.bondTable[static_cast<std::size_t>(b.params)], b.geometry, n, vRel, wRel, dt,
                                                      w.settings.bondRawVectors ? models::BondFrameMode::EdemRawVectors : models::BondFrameMode::Reproject);
     if (load.brokeNow) {

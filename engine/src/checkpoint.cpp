@@ -11,7 +11,7 @@
 namespace dem {
 namespace {
 
-constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '3'};  // last byte: format version
+constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '4'};  // last byte: format version
 
 struct Writer {
   std::ofstream out;
@@ -40,7 +40,7 @@ template <class IO, class W, class SS, class BS>
 void fields(IO& io, W& w, SS& s, BS& b) {
   io.pod(w.time); io.pod(w.stepCount); io.pod(w.skin); io.pod(w.reach); io.pod(w.wallReachRadius); io.pod(w.minRadius);
   io.pod(w.wallWork); io.pod(w.energyInput); io.pod(w.dissipatedCarry); io.pod(w.settings.timeStep);
-  io.vec(s.position); io.vec(s.velocity); io.vec(s.omega); io.vec(s.omegaMag); io.vec(s.omegaInv); io.vec(s.simple); io.vec(s.comOffset); io.vec(s.radius); io.vec(s.invMass); io.vec(s.inertia);
+  io.vec(s.position); io.vec(s.motion); io.vec(s.simple); io.vec(s.comOffset); io.vec(s.radius); io.vec(s.invMass); io.vec(s.inertia);
   io.vec(s.body); io.vec(s.material); io.vec(s.localOffset); io.vec(s.force); io.vec(s.torque);
   io.vec(b.position); io.vec(b.velocity); io.vec(b.orientation); io.vec(b.angularMomentum); io.vec(b.angularVelocity); io.vec(b.force);
   io.vec(b.torque); io.vec(b.mass); io.vec(b.inertia); io.vec(b.fixed); io.vec(b.simple); io.vec(b.firstSphere); io.vec(b.sphereCount);

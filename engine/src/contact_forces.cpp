@@ -58,9 +58,9 @@ struct PairResult {
   }
   const double ai = ri - 0.5 * in.delta, aj = rj - 0.5 * in.delta;
   const Vec3 rci = -ai * in.n, rcj = aj * in.n;
-  in.omegaI = s.omega[i];
-  in.omegaJ = s.omega[j];
-  in.vRel = (s.velocity[i] + in.omegaI.cross(rci)) - (s.velocity[j] + in.omegaJ.cross(rcj));
+  in.omegaI = s.motion[i].omega;
+  in.omegaJ = s.motion[j].omega;
+  in.vRel = (s.motion[i].velocity + in.omegaI.cross(rci)) - (s.motion[j].velocity + in.omegaJ.cross(rcj));
   const double invM = s.invMass[i] + s.invMass[j];
   if (!(invM > 0.0)) {  // two frozen bodies
     h.active = 0;
@@ -75,10 +75,10 @@ struct PairResult {
     // A sphere centred on its body's centre of mass (every lone sphere) has the lever a_i.
     in.leverI = s.comOffset[i] == Vec3::Zero() ? ai : (s.comOffset[i] + rci).norm();
     in.leverJ = s.comOffset[j] == Vec3::Zero() ? aj : (s.comOffset[j] + rcj).norm();
-    in.omegaMagI = s.omegaMag[i];
-    in.omegaMagJ = s.omegaMag[j];
-    in.omegaInvI = s.omegaInv[i];
-    in.omegaInvJ = s.omegaInv[j];
+    in.omegaMagI = s.motion[i].omegaMag;
+    in.omegaMagJ = s.motion[j].omegaMag;
+    in.omegaInvI = s.motion[i].omegaInv;
+    in.omegaInvJ = s.motion[j].omegaInv;
     in.inertiaI = s.inertia[i];
     in.inertiaJ = s.inertia[j];
   } else if (p.law == models::LawId::HertzEpsd || p.law == models::LawId::HertzJkrEpsd) {
@@ -157,11 +157,11 @@ inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallH
     const double ai = R - 0.5 * in.delta;
     const Vec3 rci = -ai * in.n;
     const Vec3 xc = s.position[si] + rci;
-    in.omegaI = s.omega[si];
-    in.omegaMagI = s.omegaMag[si];
-    in.omegaInvI = s.omegaInv[si];
+    in.omegaI = s.motion[si].omega;
+    in.omegaMagI = s.motion[si].omegaMag;
+    in.omegaInvI = s.motion[si].omegaInv;
     in.omegaJ = wall.state.angularVelocity;
-    in.vRel = (s.velocity[si] + in.omegaI.cross(rci)) - wallPointVelocity(wall.state, xc);
+    in.vRel = (s.motion[si].velocity + in.omegaI.cross(rci)) - wallPointVelocity(wall.state, xc);
     in.rStar = R;
     in.mStar = 1.0 / s.invMass[si];
     in.dt = dt;
@@ -293,12 +293,9 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
   models::HertzBatch b;
   models::HertzBatchData bd;
   bd.position = s.position.data()->data();
-  bd.velocity = s.velocity.data()->data();
-  bd.omega = s.omega.data()->data();
+  bd.motion = s.motion.data();
   bd.comOffset = s.comOffset.data()->data();
   bd.radius = s.radius.data();
-  bd.omegaMag = s.omegaMag.data();
-  bd.omegaInv = s.omegaInv.data();
   bd.invMass = s.invMass.data();
   bd.inertia = s.inertia.data();
   bd.simple = s.simple.data();

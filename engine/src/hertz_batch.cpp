@@ -44,13 +44,15 @@ template <bool Uniform, bool Lone>
   const double *tdrC = pc.tangentialDampRatio.data(), *muC = pc.mu.data(), *muRC = pc.muR.data();
   const double *totalC = pc.totalNormal.data(), *clipC = pc.clip.data(), *rescaleC = pc.rescale.data();
   const double* capC = pc.torqueCap.data();
-  const double *V = d.velocity, *W = d.omega, *O = d.comOffset;
+  const double* M = d.motion->velocity.data();  // SphereMotion as 8 doubles: v, omega, |omega|, 1/|omega|
+  const double* O = d.comOffset;
   const double* S = d.spring;
   const int ss = d.springStride;
   const int q0 = b.p[0];
 #pragma omp simd
   for (int l = 0; l < n; ++l) {
     const int i3 = 3 * b.i[l], j3 = 3 * b.j[l], i = b.i[l], j = b.j[l], q = Uniform ? q0 : b.p[l], s0 = ss * b.k[l];
+    const int i8 = 8 * i, j8 = 8 * j;
     // Geometry (physics.md 0): unit normal j -> i, overlap, effective radius, contact arms.
     const double dx = b.dx[l], dy = b.dy[l], dz = b.dz[l];
     const double dist = std::sqrt(b.r2[l]);
@@ -64,13 +66,13 @@ template <bool Uniform, bool Lone>
     const double rcix = -ai * nx, rciy = -ai * ny, rciz = -ai * nz;
     const double rcjx = aj * nx, rcjy = aj * ny, rcjz = aj * nz;
     // Relative velocity of the contact points, i minus j.
-    const double wix = W[i3], wiy = W[i3 + 1], wiz = W[i3 + 2], wjx = W[j3], wjy = W[j3 + 1], wjz = W[j3 + 2];
-    const double vcix = V[i3] + (wiy * rciz - wiz * rciy);
-    const double vciy = V[i3 + 1] + (wiz * rcix - wix * rciz);
-    const double vciz = V[i3 + 2] + (wix * rciy - wiy * rcix);
-    const double vcjx = V[j3] + (wjy * rcjz - wjz * rcjy);
-    const double vcjy = V[j3 + 1] + (wjz * rcjx - wjx * rcjz);
-    const double vcjz = V[j3 + 2] + (wjx * rcjy - wjy * rcjx);
+    const double wix = M[i8 + 3], wiy = M[i8 + 4], wiz = M[i8 + 5], wjx = M[j8 + 3], wjy = M[j8 + 4], wjz = M[j8 + 5];
+    const double vcix = M[i8] + (wiy * rciz - wiz * rciy);
+    const double vciy = M[i8 + 1] + (wiz * rcix - wix * rciz);
+    const double vciz = M[i8 + 2] + (wix * rciy - wiy * rcix);
+    const double vcjx = M[j8] + (wjy * rcjz - wjz * rcjy);
+    const double vcjy = M[j8 + 1] + (wjz * rcjx - wjx * rcjz);
+    const double vcjz = M[j8 + 2] + (wjx * rcjy - wjy * rcjx);
     const double vrx = vcix - vcjx, vry = vciy - vcjy, vrz = vciz - vcjz;
     const double mStar = 1.0 / b.invMassSum[l];
     const double vn = vrx * nx + vry * ny + vrz * nz;
@@ -132,8 +134,8 @@ template <bool Uniform, bool Lone>
     const double leverI = Lone || centredI ? ai : std::sqrt(lix * lix + liy * liy + liz * liz);
     const double leverJ = Lone || centredJ ? aj : std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
     const double muFn = muRC[q] * std::abs(fnEl);
-    const double wMagI = d.omegaMag[i], wMagJ = d.omegaMag[j], inI = d.inertia[i], inJ = d.inertia[j];
-    const double wInvI = d.omegaInv[i], wInvJ = d.omegaInv[j];  // loaded unconditionally: selects, not branches
+    const double wMagI = M[i8 + 6], wMagJ = M[j8 + 6], inI = d.inertia[i], inJ = d.inertia[j];
+    const double wInvI = M[i8 + 7], wInvJ = M[j8 + 7];  // loaded unconditionally: selects, not branches
     double magI = muFn * leverI, magJ = muFn * leverJ;
     magI = (capC[q] != 0.0 && inI > 0.0) ? std::min(magI, inI * wMagI * invDt) : magI;
     magJ = (capC[q] != 0.0 && inJ > 0.0) ? std::min(magJ, inJ * wMagJ * invDt) : magJ;

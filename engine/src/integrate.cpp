@@ -52,10 +52,7 @@ inline void moveSpheres(const BodyStore& b, SphereStore& s, std::size_t k) {
   const double winv = wmag >= 1e-12 ? 1.0 / wmag : 0.0;
   if (b.simple[k]) {
     s.position[first] = b.position[k];
-    s.velocity[first] = b.velocity[k];
-    s.omega[first] = b.angularVelocity[k];
-    s.omegaMag[first] = wmag;
-    s.omegaInv[first] = winv;
+    s.motion[first] = {b.velocity[k], b.angularVelocity[k], wmag, winv};
     return;
   }
   const Mat3 R = b.orientation[k].toRotationMatrix();
@@ -63,10 +60,7 @@ inline void moveSpheres(const BodyStore& b, SphereStore& s, std::size_t k) {
     const Vec3 off = R * s.localOffset[e];
     s.comOffset[e] = off;
     s.position[e] = b.position[k] + off;
-    s.velocity[e] = b.velocity[k] + b.angularVelocity[k].cross(off);
-    s.omega[e] = b.angularVelocity[k];
-    s.omegaMag[e] = wmag;
-    s.omegaInv[e] = winv;
+    s.motion[e] = {b.velocity[k] + b.angularVelocity[k].cross(off), b.angularVelocity[k], wmag, winv};
   }
 }
 
@@ -82,8 +76,8 @@ struct Kept {
   std::size_t body = 0;
   Vec3 x, v, l, w;
   Quat q;
-  Vec3 sx, sv, sw;  // its first sphere
-  double sm = 0.0, si = 0.0;
+  Vec3 sx;  // its first sphere
+  models::SphereMotion sm;
 };
 
 /// Bodies [k0, k0 + n): lone[m] = 1 for the lone moving spheres; the others are kept.
@@ -95,8 +89,7 @@ void keepOthers(const BodyStore& b, const SphereStore& s, std::size_t k0, int n,
     lone[m] = isLone ? 1.0 : 0.0;
     if (isLone) continue;
     const auto f = static_cast<std::size_t>(b.firstSphere[k]);
-    kept.push_back({k, b.position[k], b.velocity[k], b.angularMomentum[k], b.angularVelocity[k], b.orientation[k], s.position[f], s.velocity[f],
-                    s.omega[f], s.omegaMag[f], s.omegaInv[f]});
+    kept.push_back({k, b.position[k], b.velocity[k], b.angularMomentum[k], b.angularVelocity[k], b.orientation[k], s.position[f], s.motion[f]});
   }
 }
 
@@ -105,7 +98,7 @@ void putBack(BodyStore& b, SphereStore& s, const std::vector<Kept>& kept) {
     b.position[c.body] = c.x, b.velocity[c.body] = c.v, b.angularMomentum[c.body] = c.l, b.angularVelocity[c.body] = c.w;
     b.orientation[c.body] = c.q;
     const auto f = static_cast<std::size_t>(b.firstSphere[c.body]);
-    s.position[f] = c.sx, s.velocity[f] = c.sv, s.omega[f] = c.sw, s.omegaMag[f] = c.sm, s.omegaInv[f] = c.si;
+    s.position[f] = c.sx, s.motion[f] = c.sm;
   }
 }
 
@@ -119,8 +112,8 @@ template <bool Contiguous>
   const double *F = b.force.data()->data() + 3 * k0, *T = b.torque.data()->data() + 3 * k0;
   const double *M = b.mass.data() + k0, *I = b.inertia.data()->data() + 3 * k0;
   const std::int32_t* first = b.firstSphere.data() + k0;
-  double *SX = s.position.data()->data(), *SV = s.velocity.data()->data(), *SW = s.omega.data()->data();
-  double *SM = s.omegaMag.data(), *SI = s.omegaInv.data();
+  double* SX = s.position.data()->data();
+  double* SM = s.motion.data()->velocity.data();  // SphereMotion as 8 doubles: v, omega, |omega|, 1/|omega|
   const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
 #pragma omp simd
   for (int m = 0; m < n; ++m) {
@@ -156,12 +149,12 @@ template <bool Contiguous>
     L[m3] = lx, L[m3 + 1] = ly, L[m3 + 2] = lz;
     W[m3] = wx, W[m3 + 1] = wy, W[m3 + 2] = wz;
     Q[m4] = spin ? rx : qx, Q[m4 + 1] = spin ? ry : qy, Q[m4 + 2] = spin ? rz : qz, Q[m4 + 3] = spin ? rw : qw;
-    const int f = Contiguous ? first[0] + m : first[m], f3 = 3 * f;
+    const int f = Contiguous ? first[0] + m : first[m], f3 = 3 * f, f8 = 8 * f;
     SX[f3] = px, SX[f3 + 1] = py, SX[f3 + 2] = pz;
-    SV[f3] = vx, SV[f3 + 1] = vy, SV[f3 + 2] = vz;
-    SW[f3] = wx, SW[f3 + 1] = wy, SW[f3 + 2] = wz;
-    SM[f] = wmag;
-    SI[f] = winv;
+    SM[f8] = vx, SM[f8 + 1] = vy, SM[f8 + 2] = vz;
+    SM[f8 + 3] = wx, SM[f8 + 4] = wy, SM[f8 + 5] = wz;
+    SM[f8 + 6] = wmag;
+    SM[f8 + 7] = winv;
   }
 }
 

@@ -162,11 +162,11 @@ std::size_t computeMergedContacts(WorldImpl& w) {
       if (!models::isJkrLaw(p.law) && in.delta <= 0.0) continue;
       const Vec3 xc = c.sumX / c.sumD;
       const Vec3 ra = xc - s.position[d.a];
-      in.omegaI = s.omega[d.a];
-      in.omegaMagI = s.omegaMag[d.a];
-      in.omegaInvI = s.omegaInv[d.a];
+      in.omegaI = s.motion[d.a].omega;
+      in.omegaMagI = s.motion[d.a].omegaMag;
+      in.omegaInvI = s.motion[d.a].omegaInv;
       in.inertiaI = s.inertia[d.a];
-      const Vec3 va = s.velocity[d.a] + in.omegaI.cross(ra);
+      const Vec3 va = s.motion[d.a].velocity + in.omegaI.cross(ra);
       const double leverA2 = (s.comOffset[d.a] + ra).squaredNorm();
       in.leverI = std::sqrt(leverA2);
       in.dt = dt;
@@ -180,11 +180,11 @@ std::size_t computeMergedContacts(WorldImpl& w) {
         in.rollInertia = s.inertia[d.a] + leverA2 * in.mStar;
       } else {
         rb = xc - s.position[d.b];
-        in.omegaJ = s.omega[d.b];
-        in.omegaMagJ = s.omegaMag[d.b];
-        in.omegaInvJ = s.omegaInv[d.b];
+        in.omegaJ = s.motion[d.b].omega;
+        in.omegaMagJ = s.motion[d.b].omegaMag;
+        in.omegaInvJ = s.motion[d.b].omegaInv;
         in.inertiaJ = s.inertia[d.b];
-        in.vRel = va - (s.velocity[d.b] + in.omegaJ.cross(rb));
+        in.vRel = va - (s.motion[d.b].velocity + in.omegaJ.cross(rb));
         in.mStar = 1.0 / (s.invMass[d.a] + s.invMass[d.b]);
         const double leverB2 = (s.comOffset[d.b] + rb).squaredNorm();
         in.leverJ = std::sqrt(leverB2);

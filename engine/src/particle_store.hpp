@@ -5,16 +5,14 @@
 #include <vector>
 
 #include "dem/types.hpp"
+#include "models/hertz_batch.hpp"
 
 namespace dem {
 
 /// Element spheres (hot per-contact data).
 struct SphereStore {
   std::vector<Vec3> position;     ///< world centre (unit: m)
-  std::vector<Vec3> velocity;     ///< velocity of the sphere centre (unit: m/s)
-  std::vector<Vec3> omega;        ///< angular velocity of the owning body (unit: rad/s)
-  std::vector<double> omegaMag;   ///< |omega| (unit: rad/s)
-  std::vector<double> omegaInv;   ///< 1/|omega|, 0 when |omega| is below 1e-12 rad/s (unit: s/rad)
+  std::vector<models::SphereMotion> motion;  ///< velocity, omega of the body, |omega|, 1/|omega|
   std::vector<std::uint8_t> simple; ///< 1 = lone centred sphere (comOffset is zero)
   std::vector<Vec3> comOffset;    ///< centre - body centre of mass, world frame (unit: m)
   std::vector<double> radius;     ///< (unit: m)

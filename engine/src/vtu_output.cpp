@@ -27,7 +27,7 @@ std::expected<void, std::string> World::writeParticlesVtu(const std::string& pat
   std::vector<Vec3> vel(n), force(n);
   for (std::size_t k = 0; k < n; ++k) {
     const auto b = static_cast<std::size_t>(s.body[k]);
-    vel[k] = s.velocity[k];
+    vel[k] = s.motion[k].velocity;
     force[k] = w.bodies.force[b];
   }
   f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n";

@@ -117,7 +117,7 @@ void WorldImpl::rebuildTable() {
 void WorldImpl::shrink() {
   auto all = [](auto&... v) { (v.shrink_to_fit(), ...); };
   SphereStore& s = spheres;
-  all(s.position, s.velocity, s.omega, s.omegaMag, s.omegaInv, s.simple, s.comOffset, s.radius, s.invMass, s.inertia, s.body, s.material, s.localOffset,
+  all(s.position, s.motion, s.simple, s.comOffset, s.radius, s.invMass, s.inertia, s.body, s.material, s.localOffset,
       s.force, s.torque, positionAtBuild);
   BodyStore& b = bodies;
   all(b.position, b.velocity, b.orientation, b.angularMomentum, b.angularVelocity, b.force, b.torque, b.mass, b.inertia, b.fixed, b.simple,
@@ -196,10 +196,11 @@ void pushSphere(WorldImpl& w, BodyIndex body, const Vec3& local, double radius, 
   const auto bi = static_cast<std::size_t>(body);
   const Vec3 off = b.orientation[bi] * local;
   s.position.push_back(b.position[bi] + off);
-  s.velocity.push_back(b.velocity[bi] + b.angularVelocity[bi].cross(off));
-  s.omega.push_back(b.angularVelocity[bi]);
-  s.omegaMag.push_back(b.angularVelocity[bi].norm());
-  s.omegaInv.push_back(s.omegaMag.back() >= 1e-12 ? 1.0 / s.omegaMag.back() : 0.0);
+  models::SphereMotion& mo = s.motion.emplace_back();
+  mo.velocity = b.velocity[bi] + b.angularVelocity[bi].cross(off);
+  mo.omega = b.angularVelocity[bi];
+  mo.omegaMag = mo.omega.norm();
+  mo.omegaInv = mo.omegaMag >= 1e-12 ? 1.0 / mo.omegaMag : 0.0;
   s.simple.push_back(b.simple[bi]);
   s.comOffset.push_back(off);
   s.radius.push_back(radius);
@@ -717,7 +718,7 @@ std::size_t World::memoryBytes() const {
   auto cap = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
   std::size_t m = 0;
   const SphereStore& s = w.spheres;
-  m += cap(s.position) + cap(s.velocity) + cap(s.omega) + cap(s.omegaMag) + cap(s.omegaInv) + cap(s.simple) + cap(s.comOffset) + cap(s.radius) + cap(s.invMass) + cap(s.inertia) + cap(s.body) +
+  m += cap(s.position) + cap(s.motion) + cap(s.simple) + cap(s.comOffset) + cap(s.radius) + cap(s.invMass) + cap(s.inertia) + cap(s.body) +
        cap(s.material) + cap(s.localOffset) + cap(s.force) + cap(s.torque);
   const BodyStore& b = w.bodies;
   m += cap(b.position) + cap(b.velocity) + cap(b.orientation) + cap(b.angularMomentum) + cap(b.angularVelocity) + cap(b.force) +

@@ -124,29 +124,24 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
       clumps += a.simple ? 0 : 1;
     }
     // Columns as the engine passes them.
-    std::vector<Vec3> X, V, W, O;
-    std::vector<double> R, WM, WI, IM, IN;
+    std::vector<Vec3> X, O;
+    std::vector<SphereMotion> MO;
+    std::vector<double> R, IM, IN;
     std::vector<std::uint8_t> SIMPLE;
     for (const Sphere& s : sp) {
       X.push_back(s.x);
-      V.push_back(s.v);
-      W.push_back(s.w);
+      MO.push_back({s.v, s.w, wMag(s), wInv(s)});
       O.push_back(s.off);
       R.push_back(s.r);
-      WM.push_back(wMag(s));
-      WI.push_back(wInv(s));
       IM.push_back(s.invMass);
       IN.push_back(s.inertia);
       SIMPLE.push_back(s.simple ? 1 : 0);
     }
     HertzBatchData d;
     d.position = X.data()->data();
-    d.velocity = V.data()->data();
-    d.omega = W.data()->data();
+    d.motion = MO.data();
     d.comOffset = O.data()->data();
     d.radius = R.data();
-    d.omegaMag = WM.data();
-    d.omegaInv = WI.data();
     d.invMass = IM.data();
     d.inertia = IN.data();
     d.simple = SIMPLE.data();
