@@ -104,10 +104,11 @@ void putBack(BodyStore& b, SphereStore& s, const std::vector<Kept>& kept) {
 
 /// Contiguous: body k0 + m owns sphere first[0] + m (a chunk of lone spheres only), so the
 /// sphere columns are written like the body columns instead of scattered.
+/// Returns whether every lone sphere's new position is finite (the second half checks the rest).
 template <bool Contiguous>
-[[gnu::always_inline]] inline void firstHalfLoneT(BodyStore& b, SphereStore& s, std::size_t k0, int n, const Vec3& g, double dt) {
+[[gnu::always_inline]] inline bool firstHalfLoneT(BodyStore& b, SphereStore& s, std::size_t k0, int n, const double* lone, const Vec3& g, double dt) {
   double *X = b.position.data()->data() + 3 * k0, *V = b.velocity.data()->data() + 3 * k0;
-  double *L = b.angularMomentum.data()->data() + 3 * k0, *W = b.angularVelocity.data()->data() + 3 * k0;
+  double* L = b.angularMomentum.data()->data() + 3 * k0;
   double* Q = b.orientation.data()->coeffs().data() + 4 * k0;  // x, y, z, w
   const double *F = b.force.data()->data() + 3 * k0, *T = b.torque.data()->data() + 3 * k0;
   const double *M = b.mass.data() + k0, *I = b.inertia.data()->data() + 3 * k0;
@@ -115,11 +116,14 @@ template <bool Contiguous>
   double* SX = s.position.data()->data();
   double* SM = s.motion.data()->velocity.data();  // SphereMotion as 8 doubles: v, omega, |omega|, 1/|omega|
   const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
-#pragma omp simd
+  double bad = 0.0;
+#pragma omp simd reduction(+ : bad)
   for (int m = 0; m < n; ++m) {
     const int m3 = 3 * m, m4 = 4 * m;
     const double vx = V[m3] + h * (F[m3] / M[m] + gx), vy = V[m3 + 1] + h * (F[m3 + 1] / M[m] + gy), vz = V[m3 + 2] + h * (F[m3 + 2] / M[m] + gz);
     const double px = X[m3] + dt * vx, py = X[m3 + 1] + dt * vy, pz = X[m3 + 2] + dt * vz;
+    // NaN fails every comparison, so !(x < limit) also catches it.
+    bad += !(px * px + py * py + pz * pz < 1e300) ? lone[m] : 0.0;
     const double lx = L[m3] + h * T[m3], ly = L[m3 + 1] + h * T[m3 + 1], lz = L[m3 + 2] + h * T[m3 + 2];
     const double ii = I[m3];
     const double wx = lx / ii, wy = ly / ii, wz = lz / ii;
@@ -143,11 +147,12 @@ template <bool Contiguous>
     const double wmag = std::sqrt(w2);
     const double winv = wmag >= 1e-12 ? 1.0 / wmag : 0.0;
     // Every body of the chunk is written (selects of loaded values or masked stores keep GCC 12
-    // from vectorising the strided groups); the caller puts the other bodies back.
+    // from vectorising the strided groups); the caller puts the other bodies back. The body's
+    // omega is not: nothing reads it before the second half sets it from L (the spheres carry
+    // the half-step omega for the contacts).
     V[m3] = vx, V[m3 + 1] = vy, V[m3 + 2] = vz;
     X[m3] = px, X[m3 + 1] = py, X[m3 + 2] = pz;
     L[m3] = lx, L[m3 + 1] = ly, L[m3 + 2] = lz;
-    W[m3] = wx, W[m3 + 1] = wy, W[m3 + 2] = wz;
     Q[m4] = spin ? rx : qx, Q[m4 + 1] = spin ? ry : qy, Q[m4 + 2] = spin ? rz : qz, Q[m4 + 3] = spin ? rw : qw;
     const int f = Contiguous ? first[0] + m : first[m], f3 = 3 * f, f8 = 8 * f;
     SX[f3] = px, SX[f3 + 1] = py, SX[f3 + 2] = pz;
@@ -156,14 +161,15 @@ template <bool Contiguous>
     SM[f8 + 6] = wmag;
     SM[f8 + 7] = winv;
   }
+  return bad == 0.0;
 }
 
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
 [[gnu::target_clones("avx512f", "avx2", "default")]]
 #endif
-void firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool contiguous, const Vec3& g, double dt) {
-  if (contiguous) return firstHalfLoneT<true>(b, s, k0, n, g, dt);
-  firstHalfLoneT<false>(b, s, k0, n, g, dt);
+bool firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool contiguous, const double* lone, const Vec3& g, double dt) {
+  if (contiguous) return firstHalfLoneT<true>(b, s, k0, n, lone, g, dt);
+  return firstHalfLoneT<false>(b, s, k0, n, lone, g, dt);
 }
 
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
@@ -172,7 +178,6 @@ void firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool con
 bool secondHalfLone(BodyStore& b, std::size_t k0, int n, const double* lone, const Vec3& g, double dt, double v2max) {
   double *V = b.velocity.data()->data() + 3 * k0, *L = b.angularMomentum.data()->data() + 3 * k0;
   double* W = b.angularVelocity.data()->data() + 3 * k0;
-  const double *X = b.position.data()->data() + 3 * k0;
   const double *F = b.force.data()->data() + 3 * k0, *T = b.torque.data()->data() + 3 * k0;
   const double *M = b.mass.data() + k0, *I = b.inertia.data()->data() + 3 * k0;
   const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
@@ -184,10 +189,10 @@ bool secondHalfLone(BodyStore& b, std::size_t k0, int n, const double* lone, con
     const double lx = L[m3] + h * T[m3], ly = L[m3 + 1] + h * T[m3 + 1], lz = L[m3 + 2] + h * T[m3 + 2];
     const double ii = I[m3];
     const double wx = lx / ii, wy = ly / ii, wz = lz / ii;
-    // NaN fails every comparison, so !(x <= limit) also catches it.
+    // NaN fails every comparison, so !(x <= limit) also catches it. The position, which this
+    // half does not change, was checked in the first.
     const double v2 = vx * vx + vy * vy + vz * vz, l2 = lx * lx + ly * ly + lz * lz;
-    const double x2 = X[m3] * X[m3] + X[m3 + 1] * X[m3 + 1] + X[m3 + 2] * X[m3 + 2];
-    const bool wrong = !(v2 <= v2max) || !(l2 < 1e300) || !(x2 < 1e300);
+    const bool wrong = !(v2 <= v2max) || !(l2 < 1e300);
     V[m3] = vx, V[m3 + 1] = vy, V[m3 + 2] = vz;  // every body; the caller puts the others back
     L[m3] = lx, L[m3 + 1] = ly, L[m3 + 2] = lz;
     W[m3] = wx, W[m3 + 1] = wy, W[m3 + 2] = wz;
@@ -223,11 +228,11 @@ bool forChunks(const BodyStore& b, const SphereStore& s, int threads, F&& f) {
 
 }  // namespace
 
-void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads) {
+bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads) {
   const double h = 0.5 * dt;
-  forChunks(b, s, threads, [&](std::size_t k0, int m, const double*, const std::vector<Kept>& kept) {
+  return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
     const bool contiguous = kept.empty() && b.firstSphere[k0 + static_cast<std::size_t>(m) - 1] - b.firstSphere[k0] == m - 1;
-    firstHalfLone(b, s, k0, m, contiguous, g, dt);
+    bool ok = firstHalfLone(b, s, k0, m, contiguous, lone, g, dt);
     putBack(b, s, kept);
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
@@ -237,8 +242,9 @@ void integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, 
       b.orientation[k] = richardsonUpdate(b.orientation[k], b.inertia[k], b.angularMomentum[k], dt);
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
       moveSpheres(b, s, k);
+      if (!(b.position[k].squaredNorm() < 1e300)) ok = false;
     }
-    return true;
+    return ok;
   });
 }
 
@@ -254,7 +260,7 @@ bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt,
       kick(b, k, h, g);
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
       // NaN fails every comparison, so !(x <= limit) also catches it.
-      if (!(b.velocity[k].squaredNorm() <= v2max) || !(b.angularMomentum[k].squaredNorm() < 1e300) || !(b.position[k].squaredNorm() < 1e300)) ok = false;
+      if (!(b.velocity[k].squaredNorm() <= v2max) || !(b.angularMomentum[k].squaredNorm() < 1e300)) ok = false;
     }
     return ok;
   });

@@ -578,7 +578,7 @@ std::expected<void, StepError> World::step() {
   }
 
   auto t0 = Clock::now();
-  integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads);
+  const bool placed = integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads);
   moveKinematicBodies(w, w.time + dt);
   updateWalls(w, w.time + dt, dt);
   w.times.integrate += since(t0);
@@ -605,7 +605,7 @@ std::expected<void, StepError> World::step() {
     // Work done by the wall on the particles: -(F_on_wall . v + T_on_wall . omega) dt.
     w.wallWork -= (wall.load.force.dot(wall.state.velocity) + wall.load.torque.dot(wall.state.angularVelocity)) * dt;
   }
-  if (ok) return {};
+  if (ok && placed) return {};
   return checkState(w);
 }
 
