@@ -39,7 +39,7 @@ struct alignas(64) SphereMotion {
   Vec3 velocity = Vec3::Zero();  ///< of the sphere centre (unit: m/s)
   Vec3 omega = Vec3::Zero();     ///< angular velocity of the owning body (unit: rad/s)
   double omegaMag = 0.0;         ///< |omega| (unit: rad/s)
-  double omegaInv = 0.0;         ///< 1/|omega|, 0 when |omega| is below 1e-12 rad/s (unit: s/rad)
+  double omegaInv = 0.0;         ///< CdtRolling::inverseSpin(omegaMag) (unit: s/rad)
 };
 static_assert(sizeof(SphereMotion) == 64 && sizeof(Vec3) == 3 * sizeof(double));
 

@@ -15,6 +15,9 @@ struct NoRolling {
 
 struct CdtRolling {
   static constexpr double cOmegaEpsilon = 1e-12;  ///< |omega| below this: no torque (unit: rad/s)
+  /// 1/|omega| from |omega|, 0 below cOmegaEpsilon (there omega / |omega| is not defined and no
+  /// torque acts); SphereMotion::omegaInv holds it.
+  static double inverseSpin(double omegaMag) { return omegaMag >= cOmegaEpsilon ? 1.0 / omegaMag : 0.0; }
 
   /// tau = -mu_r Fn R omega_hat, capped so that |tau| dt <= I |omega| when inertia > 0 (anti-chatter).
   /// omegaMag/omegaInv: |omega| and 1/|omega| if precomputed (omegaMag < 0: compute here);
@@ -24,7 +27,7 @@ struct CdtRolling {
     double w = omegaMag, inv = omegaInv;
     if (w < 0.0) {
       w = omega.norm();
-      inv = w >= cOmegaEpsilon ? 1.0 / w : 0.0;
+      inv = inverseSpin(w);
     }
     if (w < cOmegaEpsilon || lever <= 0.0) return Vec3::Zero();
     double mag = muR * std::abs(fn) * lever;

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "models/rolling_cdt.hpp"
+
 namespace dem {
 namespace {
 
@@ -49,7 +51,7 @@ namespace {
 inline void moveSpheres(const BodyStore& b, SphereStore& s, std::size_t k) {
   const auto first = static_cast<std::size_t>(b.firstSphere[k]);
   const double wmag = b.angularVelocity[k].norm();
-  const double winv = wmag >= 1e-12 ? 1.0 / wmag : 0.0;
+  const double winv = models::CdtRolling::inverseSpin(wmag);
   if (b.simple[k]) {
     s.position[first] = b.position[k];
     s.motion[first] = {b.velocity[k], b.angularVelocity[k], wmag, winv};
@@ -181,7 +183,7 @@ template <bool Contiguous>
     const double w2 = wx * wx + wy * wy + wz * wz;
     const bool spin = w2 > 0.0;
     const double wmag = std::sqrt(w2);
-    const double winv = wmag >= 1e-12 ? 1.0 / wmag : 0.0;
+    const double winv = models::CdtRolling::inverseSpin(wmag);
     // Every body of the chunk is written (selects of loaded values or masked stores keep GCC 12
     // from vectorising the strided groups); the caller puts the other bodies back. The body's
     // omega is not: nothing reads it before the second half sets it from L (the spheres carry
@@ -194,16 +196,15 @@ template <bool Contiguous>
     SX[f3] = px, SX[f3 + 1] = py, SX[f3 + 2] = pz;
     mo[0][m] = vx, mo[1][m] = vy, mo[2][m] = vz, mo[3][m] = wx, mo[4][m] = wy, mo[5][m] = wz, mo[6][m] = wmag, mo[7][m] = winv;
   }
+  auto record = [&](int m) { return SM + 8 * (Contiguous ? first[0] + m : first[m]); };
   int m = 0;
   for (; m + 8 <= n; m += 8) {
     V8 c[8];
     transposeRows(mo, m, c);
-    for (int k = 0; k < 8; ++k) *reinterpret_cast<V8*>(SM + 8 * (Contiguous ? first[0] + m + k : first[m + k])) = c[k];
+    for (int k = 0; k < 8; ++k) *reinterpret_cast<V8*>(record(m + k)) = c[k];
   }
-  for (; m < n; ++m) {
-    double* r = SM + 8 * (Contiguous ? first[0] + m : first[m]);
-    for (int k = 0; k < 8; ++k) r[k] = mo[k][m];
-  }
+  for (; m < n; ++m)
+    for (int k = 0; k < 8; ++k) record(m)[k] = mo[k][m];
   return bad == 0.0;
 }
 

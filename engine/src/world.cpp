@@ -18,6 +18,7 @@
 #include "integrate.hpp"
 #include "models/contact_law.hpp"
 #include "models/normal_hertz.hpp"
+#include "models/rolling_cdt.hpp"
 #include "world_impl.hpp"
 
 namespace dem {
@@ -200,7 +201,7 @@ void pushSphere(WorldImpl& w, BodyIndex body, const Vec3& local, double radius, 
   mo.velocity = b.velocity[bi] + b.angularVelocity[bi].cross(off);
   mo.omega = b.angularVelocity[bi];
   mo.omegaMag = mo.omega.norm();
-  mo.omegaInv = mo.omegaMag >= 1e-12 ? 1.0 / mo.omegaMag : 0.0;
+  mo.omegaInv = models::CdtRolling::inverseSpin(mo.omegaMag);
   s.simple.push_back(b.simple[bi]);
   s.comOffset.push_back(off);
   s.radius.push_back(radius);
