@@ -55,6 +55,8 @@ struct HertzBatchData {
   const double* invMass = nullptr;    ///< 1 / body mass, 0 = frozen (never both of a pair)
   const double* inertia = nullptr;    ///< scalar moment for the type A cap (0 = none)
   const std::uint8_t* simple = nullptr;  ///< 1 = a lone sphere (comOffset 0); nullptr = unknown
+  bool allLone = false;  ///< every sphere is a lone sphere: simple is not read
+  bool uniform = false;  ///< every lane has the same p (one material pair): the per-lane check is skipped
   const HertzParamColumns* params = nullptr;
   const double* spring = nullptr;     ///< ContactHistory array as doubles: xi of contact k at k * springStride
   int springStride = 0;

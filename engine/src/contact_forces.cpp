@@ -299,6 +299,8 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
   bd.invMass = s.invMass.data();
   bd.inertia = s.inertia.data();
   bd.simple = s.simple.data();
+  bd.allLone = w.allLone;
+  bd.uniform = OneLaw;
   bd.params = &w.table.columns;
   PairHistory& hist = w.history;
   Vec3* xi = hist.xi.data();
@@ -640,6 +642,7 @@ void updateLiveSets(WorldImpl& w) {
     }
   }
   w.liveAll = w.liveSpheres.size() == ns;
+  w.allLone = std::all_of(s.simple.begin(), s.simple.end(), [](std::uint8_t v) { return v != 0; });
   w.movingAll = w.movingSpheres.size() == ns;
   // Every index: drop the lists, the passes then run over 0..n-1 directly.
   // (v = std::vector<...>{} frees the storage; v = {} would keep it.)

@@ -10,6 +10,7 @@
 
 #include "models/hertz_batch.hpp"
 #include "models/rolling_cdt.hpp"
+#include "simd8.hpp"
 
 namespace dem::models {
 
@@ -32,6 +33,22 @@ void HertzParamColumns::build(const std::vector<PairParams>& params) {
 
 namespace {
 
+/// row[k][l] = field k of the motion record of sphere idx[l], for lanes [0, n): eight records are
+/// loaded whole and transposed into eight field rows (the lane loop's own gathers would load
+/// every field of every lane on its own, and GCC builds those from scalar loads and inserts).
+[[gnu::always_inline]] inline void loadMotionRows(const SphereMotion* motion, const std::int32_t* idx, int n, double (*row)[HertzBatch::cLanes]) {
+  const double* M = motion->velocity.data();  // 8 doubles per record, 64-byte aligned
+  int l = 0;
+  for (; l + 8 <= n; l += 8) {
+    simd::V8 r[8], c[8];
+    for (int k = 0; k < 8; ++k) r[k] = *reinterpret_cast<const simd::V8*>(M + 8 * static_cast<std::ptrdiff_t>(idx[l + k]));
+    simd::transpose8(r, c);
+    for (int k = 0; k < 8; ++k) *reinterpret_cast<simd::V8*>(&row[k][l]) = c[k];
+  }
+  for (; l < n; ++l)
+    for (int k = 0; k < 8; ++k) row[k][l] = M[8 * static_cast<std::ptrdiff_t>(idx[l]) + k];
+}
+
 /// The lane loop. Uniform: every lane has the parameters of lane 0 (one material pair, the common
 /// case), so they are loaded once instead of gathered per lane. Lone: every sphere is a lone sphere
 /// (comOffset = 0), so the lever arms need no comOffset loads (0 + x is x: the same bits).
@@ -44,7 +61,11 @@ template <bool Uniform, bool Lone>
   const double *tdrC = pc.tangentialDampRatio.data(), *muC = pc.mu.data(), *muRC = pc.muR.data();
   const double *totalC = pc.totalNormal.data(), *clipC = pc.clip.data(), *rescaleC = pc.rescale.data();
   const double* capC = pc.torqueCap.data();
-  const double* M = d.motion->velocity.data();  // SphereMotion as 8 doubles: v, omega, |omega|, 1/|omega|
+  // The motion records of the lanes' spheres i and j, one row per field: v at 0, omega at 3,
+  // |omega| at 6, 1/|omega| at 7.
+  alignas(64) double mi[8][HertzBatch::cLanes], mj[8][HertzBatch::cLanes];
+  loadMotionRows(d.motion, b.i, n, mi);
+  loadMotionRows(d.motion, b.j, n, mj);
   const double* O = d.comOffset;
   const double* S = d.spring;
   const int ss = d.springStride;
@@ -52,7 +73,6 @@ template <bool Uniform, bool Lone>
 #pragma omp simd
   for (int l = 0; l < n; ++l) {
     const int i3 = 3 * b.i[l], j3 = 3 * b.j[l], i = b.i[l], j = b.j[l], q = Uniform ? q0 : b.p[l], s0 = ss * b.k[l];
-    const int i8 = 8 * i, j8 = 8 * j;
     // Geometry (physics.md 0): unit normal j -> i, overlap, effective radius, contact arms.
     const double dx = b.dx[l], dy = b.dy[l], dz = b.dz[l];
     const double dist = std::sqrt(b.r2[l]);
@@ -66,13 +86,13 @@ template <bool Uniform, bool Lone>
     const double rcix = -ai * nx, rciy = -ai * ny, rciz = -ai * nz;
     const double rcjx = aj * nx, rcjy = aj * ny, rcjz = aj * nz;
     // Relative velocity of the contact points, i minus j.
-    const double wix = M[i8 + 3], wiy = M[i8 + 4], wiz = M[i8 + 5], wjx = M[j8 + 3], wjy = M[j8 + 4], wjz = M[j8 + 5];
-    const double vcix = M[i8] + (wiy * rciz - wiz * rciy);
-    const double vciy = M[i8 + 1] + (wiz * rcix - wix * rciz);
-    const double vciz = M[i8 + 2] + (wix * rciy - wiy * rcix);
-    const double vcjx = M[j8] + (wjy * rcjz - wjz * rcjy);
-    const double vcjy = M[j8 + 1] + (wjz * rcjx - wjx * rcjz);
-    const double vcjz = M[j8 + 2] + (wjx * rcjy - wjy * rcjx);
+    const double wix = mi[3][l], wiy = mi[4][l], wiz = mi[5][l], wjx = mj[3][l], wjy = mj[4][l], wjz = mj[5][l];
+    const double vcix = mi[0][l] + (wiy * rciz - wiz * rciy);
+    const double vciy = mi[1][l] + (wiz * rcix - wix * rciz);
+    const double vciz = mi[2][l] + (wix * rciy - wiy * rcix);
+    const double vcjx = mj[0][l] + (wjy * rcjz - wjz * rcjy);
+    const double vcjy = mj[1][l] + (wjz * rcjx - wjx * rcjz);
+    const double vcjz = mj[2][l] + (wjx * rcjy - wjy * rcjx);
     const double vrx = vcix - vcjx, vry = vciy - vcjy, vrz = vciz - vcjz;
     const double mStar = 1.0 / b.invMassSum[l];
     const double vn = vrx * nx + vry * ny + vrz * nz;
@@ -134,8 +154,8 @@ template <bool Uniform, bool Lone>
     const double leverI = Lone || centredI ? ai : std::sqrt(lix * lix + liy * liy + liz * liz);
     const double leverJ = Lone || centredJ ? aj : std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
     const double muFn = muRC[q] * std::abs(fnEl);
-    const double wMagI = M[i8 + 6], wMagJ = M[j8 + 6], inI = d.inertia[i], inJ = d.inertia[j];
-    const double wInvI = M[i8 + 7], wInvJ = M[j8 + 7];  // loaded unconditionally: selects, not branches
+    const double wMagI = mi[6][l], wMagJ = mj[6][l], inI = d.inertia[i], inJ = d.inertia[j];
+    const double wInvI = mi[7][l], wInvJ = mj[7][l];  // loaded unconditionally: selects, not branches
     double magI = muFn * leverI, magJ = muFn * leverJ;
     magI = (capC[q] != 0.0 && inI > 0.0) ? std::min(magI, inI * wMagI * invDt) : magI;
     magJ = (capC[q] != 0.0 && inJ > 0.0) ? std::min(magJ, inJ * wMagJ * invDt) : magJ;
@@ -171,10 +191,15 @@ template <bool Uniform, bool Lone>
 [[gnu::target_clones("avx512f", "avx2", "default")]]
 #endif
 void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
-  bool uniform = true, lone = d.simple != nullptr;
-  for (int l = 1; l < n; ++l) uniform &= b.p[l] == b.p[0];
-  if (lone)
+  bool uniform = d.uniform, lone = d.allLone;
+  if (!uniform) {
+    uniform = true;
+    for (int l = 1; l < n; ++l) uniform &= b.p[l] == b.p[0];
+  }
+  if (!lone && d.simple) {
+    lone = true;
     for (int l = 0; l < n; ++l) lone &= (d.simple[b.i[l]] & d.simple[b.j[l]]) != 0;
+  }
   if (uniform && lone) return hertzLanes<true, true>(b, n, d, dt);
   if (uniform) return hertzLanes<true, false>(b, n, d, dt);
   if (lone) return hertzLanes<false, true>(b, n, d, dt);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "models/rolling_cdt.hpp"
+#include "simd8.hpp"
 
 namespace dem {
 namespace {
@@ -104,37 +105,10 @@ void putBack(BodyStore& b, SphereStore& s, const std::vector<Kept>& kept) {
   }
 }
 
-/// Eight doubles as one vector (GCC's generic vectors: one AVX-512 register, two AVX2 or four
-/// SSE2 ones, whichever clone compiles it).
-using V8 = double __attribute__((vector_size(64)));
-using M8 = long long __attribute__((vector_size(64)));
+using simd::V8;
 /// Rows of the motion buffer: a chunk plus one line, so that the rows do not lie a multiple of
 /// 4 KiB apart (loads and stores at such distances stall on false dependencies).
 constexpr int cRowStride = cLoneChunk + 8;
-
-/// c[k] = (row[0][m + k], ..., row[7][m + k]): the eight fields of sphere m + k, an 8 x 8
-/// transpose in three rounds of shuffles. m is a multiple of 8 (the rows are 64-byte aligned).
-[[gnu::always_inline]] inline void transposeRows(const double (*row)[cRowStride], int m, V8* c) {
-  V8 r[8], t[8], u[8];
-  for (int k = 0; k < 8; ++k) r[k] = *reinterpret_cast<const V8*>(&row[k][m]);
-  for (int k = 0; k < 8; k += 2) {
-    t[k] = __builtin_shuffle(r[k], r[k + 1], M8{0, 8, 2, 10, 4, 12, 6, 14});
-    t[k + 1] = __builtin_shuffle(r[k], r[k + 1], M8{1, 9, 3, 11, 5, 13, 7, 15});
-  }
-  for (int k = 0; k < 8; k += 4) {
-    u[k] = __builtin_shuffle(t[k], t[k + 2], M8{0, 1, 8, 9, 4, 5, 12, 13});
-    u[k + 1] = __builtin_shuffle(t[k], t[k + 2], M8{2, 3, 10, 11, 6, 7, 14, 15});
-    u[k + 2] = __builtin_shuffle(t[k + 1], t[k + 3], M8{0, 1, 8, 9, 4, 5, 12, 13});
-    u[k + 3] = __builtin_shuffle(t[k + 1], t[k + 3], M8{2, 3, 10, 11, 6, 7, 14, 15});
-  }
-  // u[0]: fields 0-3 of spheres 0 and 4, u[1]: of 2 and 6, u[2]: of 1 and 5, u[3]: of 3 and 7;
-  // u[4..7] the same for fields 4-7.
-  constexpr int cSphere[4][2] = {{0, 4}, {2, 6}, {1, 5}, {3, 7}};
-  for (int k = 0; k < 4; ++k) {
-    c[cSphere[k][0]] = __builtin_shuffle(u[k], u[k + 4], M8{0, 1, 2, 3, 8, 9, 10, 11});
-    c[cSphere[k][1]] = __builtin_shuffle(u[k], u[k + 4], M8{4, 5, 6, 7, 12, 13, 14, 15});
-  }
-}
 
 /// Contiguous: body k0 + m owns sphere first[0] + m (a chunk of lone spheres only), so the
 /// sphere columns are written like the body columns instead of scattered.
@@ -151,7 +125,7 @@ template <bool Contiguous>
   double* SM = s.motion.data()->velocity.data();  // SphereMotion as 8 doubles: v, omega, |omega|, 1/|omega|
   const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
   // The spheres' motion records, one row per field: the vector loop stores whole rows, and
-  // transposeRows() turns eight rows into eight records (the vector loop would otherwise store
+  // simd::transpose8() turns eight rows into eight records (the vector loop would otherwise store
   // each field with a scatter, eight per eight spheres).
   alignas(64) double mo[8][cRowStride];
   double bad = 0.0;
@@ -199,8 +173,9 @@ template <bool Contiguous>
   auto record = [&](int m) { return SM + 8 * (Contiguous ? first[0] + m : first[m]); };
   int m = 0;
   for (; m + 8 <= n; m += 8) {
-    V8 c[8];
-    transposeRows(mo, m, c);
+    V8 r[8], c[8];
+    for (int k = 0; k < 8; ++k) r[k] = *reinterpret_cast<const V8*>(&mo[k][m]);
+    simd::transpose8(r, c);  // c[k]: the record of sphere m + k
     for (int k = 0; k < 8; ++k) *reinterpret_cast<V8*>(record(m + k)) = c[k];
   }
   for (; m < n; ++m)

@@ -82,6 +82,7 @@ struct WorldImpl {
   // needs no displacement check. Empty lists with the *All flags set mean every index.
   std::vector<std::int32_t> liveSpheres, liveBodies, movingSpheres;
   bool liveAll = true, movingAll = true;
+  bool allLone = false;    ///< every sphere is a lone sphere (SphereStore::simple), set with the live sets
   bool liveValid = false;  ///< false after a rebuild, a restart or a change of the particle set
   bool needRebuild = true;
   double skin = 0.0;

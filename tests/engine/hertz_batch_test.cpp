@@ -12,6 +12,7 @@
 
 #include "models/contact_law.hpp"
 #include "models/hertz_batch.hpp"
+#include "src/simd8.hpp"
 
 namespace {
 
@@ -60,6 +61,15 @@ ContactOutput reference(const PairParams& p, const Sphere& a, const Sphere& b, d
 double relErr(const Vec3& got, const Vec3& want, double scale) { return (got - want).norm() / std::max(want.norm(), scale); }
 
 }  // namespace
+
+TEST_CASE("simd transpose8: element k of vector l becomes element l of vector k", "[kernel][batch]") {
+  dem::simd::V8 in[8], out[8];
+  for (int l = 0; l < 8; ++l)
+    for (int k = 0; k < 8; ++k) in[l][k] = 10.0 * l + k;
+  dem::simd::transpose8(in, out);
+  for (int k = 0; k < 8; ++k)
+    for (int l = 0; l < 8; ++l) CHECK(out[k][l] == 10.0 * l + k);
+}
 
 TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with type A rolling", "[kernel][batch]") {
   std::mt19937_64 rng(12345);
@@ -148,6 +158,10 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
     d.params = &cols;
     d.spring = hist.data()->xi.data();
     d.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+    // The callers' shortcuts: rounds 33-35 say that every sphere is lone (they all are), rounds
+    // 34-38 that every lane has one parameter column (they have).
+    d.allLone = round >= 33 && round < 36;
+    d.uniform = round >= 34 && round < 39;
     HertzBatch b;
     for (int l = 0; l < n; ++l) {
       b.i[l] = 2 * l;
