@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <unordered_map>
@@ -319,9 +320,17 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
   const SphereIndex* second = w.pairs.second.data();
   auto flush = [&](int n) __attribute__((noinline)) {
     models::evaluateHertzBatch(b, n, bd, rs.dt);
-    for (int l = 0; l < n; ++l) {
-      xi[b.k[l]] = Vec3(b.xix[l], b.xiy[l], b.xiz[l]);
-      state[b.k[l]] |= 1;  // active
+    {
+      // Local copies of the captured pointers: the byte stores may alias anything, and would make
+      // the loop reload them through the closure after each.
+      double* const XI = xi->data();
+      std::uint8_t* const st = state;
+      const models::HertzBatch& c = b;
+      for (int l = 0; l < n; ++l) {
+        const auto k = static_cast<std::size_t>(c.k[l]);
+        XI[3 * k] = c.xix[l], XI[3 * k + 1] = c.xiy[l], XI[3 * k + 2] = c.xiz[l];
+        st[k] |= 1;  // active
+      }
     }
     // A loop of its own, with a local copy of the sink: the byte stores above, and the vector
     // stores of Eigen, may alias anything, and would make the sink reload its pointers after each.
@@ -465,9 +474,9 @@ void computeContactForces(WorldImpl& w) {
 
   // Sphere-sphere pairs. The pair list is cut into one contiguous range per thread; each range
   // adds its pairs' results in pair order to the spheres it owns (PairList::owner). The results
-  // for boundary spheres are held back and added after, range by range. Every sphere thus sums its
-  // contacts in pair order, so the bits do not depend on the thread count, and no per-pair result
-  // array is kept.
+  // for boundary spheres are held back and added by the last range to finish, range by range.
+  // Every sphere thus sums its contacts in pair order, so the bits do not depend on the thread
+  // count, and no per-pair result array is kept.
   std::vector<ContactEvent> pairEvents;
   if (record) pairEvents.resize(np);
   updateLiveSets(w);
@@ -481,6 +490,7 @@ void computeContactForces(WorldImpl& w) {
   std::vector<std::vector<ContactEvent>> wallEvents;
   if (record) wallEvents.resize(nwp);
   std::vector<int> wallCount(nwp, 0);
+  std::atomic<int> rangesDone{0};
   // One parallel region: the forces are zeroed, then each thread takes its pair range and goes on
   // to the wall entries without waiting; the entries are handed out in dynamic chunks (256: smaller
   // chunks share more cache lines between the threads and cost more than they balance), so the
@@ -522,6 +532,15 @@ void computeContactForces(WorldImpl& w) {
         }
       };
       active += pairRange(w, rs, r0, r1, add, record ? pairEvents.data() + r0 : nullptr);
+      // The last range to finish adds the held results of every range, range by range, while the
+      // other threads go on to the wall entries (which do not touch the sphere columns).
+      if (rangesDone.fetch_add(1, std::memory_order_acq_rel) + 1 == ranges) {
+        for (const auto& h : w.boundary)
+          for (const Contribution& c : h) {
+            s.force[static_cast<std::size_t>(c.sphere)] += c.force;
+            s.torque[static_cast<std::size_t>(c.sphere)] += c.torque;
+          }
+      }
     }
     // Sphere-wall entries.
 #pragma omp for schedule(dynamic, 256) nowait
@@ -540,11 +559,6 @@ void computeContactForces(WorldImpl& w) {
       wallCount[e] = r2.contacts;
     }
   }
-  for (const auto& held : w.boundary)
-    for (const Contribution& c : held) {
-      s.force[static_cast<std::size_t>(c.sphere)] += c.force;
-      s.torque[static_cast<std::size_t>(c.sphere)] += c.torque;
-    }
   for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
 
   // Wall contacts, after the pairs (the order of the sums is fixed).

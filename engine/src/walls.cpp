@@ -91,6 +91,15 @@ void sortFeatures(WallFeature* f, int n) {
   }
 }
 
+/// T * c written out: the sums of Eigen's product in the same order, without the two-row packet
+/// that GCC assembles from two scalar stores and reloads at once (a store-forwarding stall on
+/// every sphere-wall entry).
+inline Vec3 transformPoint(const Pose& T, const Vec3& c) {
+  const auto& m = T.matrix();
+  return {((m(0, 0) * c.x() + m(0, 1) * c.y()) + m(0, 2) * c.z()) + m(0, 3), ((m(1, 0) * c.x() + m(1, 1) * c.y()) + m(1, 2) * c.z()) + m(1, 3),
+          ((m(2, 0) * c.x() + m(2, 1) * c.y()) + m(2, 2) * c.z()) + m(2, 3)};
+}
+
 }  // namespace
 
 WallData makeWallData(WallDef def) {
@@ -130,7 +139,7 @@ WallData makeWallData(WallDef def) {
 int wallFeatures(const WallData& w, const Vec3& centre, double radius, double reach, double mergeCos, WallFeature* out) {
   const Pose& pose = w.state.pose;
   const Mat3 rot = pose.linear();
-  const Vec3 p = w.poseInverse * centre;  // shape frame
+  const Vec3 p = transformPoint(w.poseInverse, centre);  // shape frame
   const double lim = radius + reach;
   int n = 0;
   auto emit = [&](const Vec3& localNormal, double dist, int feature) {
@@ -229,7 +238,7 @@ int wallFeatures(const WallData& w, const Vec3& centre, double radius, double re
 double wallGap(const WallData& w, const Vec3& centre, double radius, double reach) {
   if (w.kind == WallKind::Mesh) {
     TriangleCollector cb;
-    const Vec3 p = w.poseInverse * centre;
+    const Vec3 p = transformPoint(w.poseInverse, centre);
     cb.centre = p;
     cb.reachR = radius + reach;
     const double lim = radius + reach;
