@@ -594,6 +594,13 @@ void accumulateBodyForces(WorldImpl& w) {
   BodyStore& b = w.bodies;
   const int nt = std::max(1, w.settings.threads);
   updateLiveSets(w);
+  if (w.swapForces) {
+    // The sphere columns are the body columns; the old body columns the spheres get back are
+    // scratch (the next contact pass zeroes every live sphere before it adds).
+    std::swap(s.force, b.force);
+    std::swap(s.torque, b.torque);
+    return;
+  }
   const std::size_t nb = w.liveAll ? b.size() : w.liveBodies.size();
 #pragma omp parallel for schedule(static) num_threads(nt) if (nb > 4096)
   for (std::int64_t bb = 0; bb < static_cast<std::int64_t>(nb); ++bb) {
@@ -658,6 +665,8 @@ void updateLiveSets(WorldImpl& w) {
   w.liveAll = w.liveSpheres.size() == ns;
   w.allLone = std::all_of(s.simple.begin(), s.simple.end(), [](std::uint8_t v) { return v != 0; });
   w.movingAll = w.movingSpheres.size() == ns;
+  w.swapForces = w.liveAll && w.allLone && nb == ns;
+  for (std::size_t k = 0; k < nb && w.swapForces; ++k) w.swapForces = b.firstSphere[k] == static_cast<std::int32_t>(k);
   // Every index: drop the lists, the passes then run over 0..n-1 directly.
   // (v = std::vector<...>{} frees the storage; v = {} would keep it.)
   if (w.liveAll) w.liveSpheres = std::vector<std::int32_t>{}, w.liveBodies = std::vector<std::int32_t>{};

@@ -21,8 +21,11 @@ struct SphereStore {
   std::vector<BodyIndex> body;
   std::vector<MaterialId> material;
   std::vector<Vec3> localOffset;  ///< centre in the body's principal frame (unit: m)
-  std::vector<Vec3> force;        ///< contact force, this step (unit: N)
-  std::vector<Vec3> torque;       ///< contact torque about the sphere centre, this step (unit: N m)
+  /// Contact force and torque (about the sphere centre) of this step's contact pass (unit: N,
+  /// N m); scratch between the pass and the next when accumulateBodyForces swapped them into
+  /// the body store (WorldImpl::swapForces): read BodyStore::force instead.
+  std::vector<Vec3> force;
+  std::vector<Vec3> torque;
   std::size_t size() const { return radius.size(); }
 };
 

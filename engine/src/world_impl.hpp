@@ -83,6 +83,9 @@ struct WorldImpl {
   std::vector<std::int32_t> liveSpheres, liveBodies, movingSpheres;
   bool liveAll = true, movingAll = true;
   bool allLone = false;    ///< every sphere is a lone sphere (SphereStore::simple), set with the live sets
+  /// Every sphere is live and body k is the lone sphere k: the body force and torque columns are
+  /// the sphere columns, so accumulateBodyForces swaps them instead of copying (set with the live sets).
+  bool swapForces = false;
   bool liveValid = false;  ///< false after a rebuild, a restart or a change of the particle set
   bool needRebuild = true;
   double skin = 0.0;
