@@ -151,9 +151,7 @@ SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) 
   r.spheres = w.sphereCount();
   const double n = static_cast<double>(r.particles);
   auto run = [&](int steps) {
-    for (int k = 0; k < steps; ++k) {
-      if (auto e = w.step(); !e) throw std::runtime_error("bench settle: " + e.error().message);
-    }
+    if (auto e = w.steps(steps); !e) throw std::runtime_error("bench settle: " + e.error().message);
   };
   auto t0 = Clock::now();
   run(o.settleSteps);

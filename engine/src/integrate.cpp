@@ -113,14 +113,20 @@ constexpr int cRowStride = cLoneChunk + 8;
 /// Contiguous: body k0 + m owns sphere first[0] + m (a chunk of lone spheres only), so the
 /// sphere columns are written like the body columns instead of scattered.
 /// Returns whether every lone sphere's new position is finite (the second half checks the rest).
-template <bool Contiguous>
-[[gnu::always_inline]] inline bool firstHalfLoneT(BodyStore& b, SphereStore& s, std::size_t k0, int n, const double* lone, const Vec3& g, double dt) {
+/// Pending: the previous step's second half kick comes first (V += dt/2 (F/m + g), L += dt/2 T,
+/// with its checks; integrateFirstHalf()).
+template <bool Contiguous, bool Pending>
+[[gnu::always_inline]] inline bool firstHalfLoneT(BodyStore& b, SphereStore& s, std::size_t k0, int n, const double* lone, const Vec3& g, double dt,
+                                                  double v2max) {
   double *X = b.position.data()->data() + 3 * k0, *V = b.velocity.data()->data() + 3 * k0;
   double* L = b.angularMomentum.data()->data() + 3 * k0;
   double* Q = b.orientation.data()->coeffs().data() + 4 * k0;  // x, y, z, w
   const double *F = b.force.data()->data() + 3 * k0, *T = b.torque.data()->data() + 3 * k0;
   const double *M = b.mass.data() + k0, *I = b.inertia.data()->data() + 3 * k0;
   const std::int32_t* first = b.firstSphere.data() + k0;
+  // A contiguous chunk reads the moment from the sphere column (the same value, 8 bytes a body
+  // instead of the body's 24).
+  const double* SI = Contiguous ? s.inertia.data() + first[0] : nullptr;
   double* SX = s.position.data()->data();
   double* SM = s.motion.data()->velocity.data();  // SphereMotion as 8 doubles: v, omega, |omega|, 1/|omega|
   const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
@@ -132,12 +138,22 @@ template <bool Contiguous>
 #pragma omp simd reduction(+ : bad)
   for (int m = 0; m < n; ++m) {
     const int m3 = 3 * m, m4 = 4 * m;
-    const double vx = V[m3] + h * (F[m3] / M[m] + gx), vy = V[m3 + 1] + h * (F[m3 + 1] / M[m] + gy), vz = V[m3 + 2] + h * (F[m3 + 2] / M[m] + gz);
+    const double ax = F[m3] / M[m] + gx, ay = F[m3 + 1] / M[m] + gy, az = F[m3 + 2] / M[m] + gz;
+    double vx = V[m3], vy = V[m3 + 1], vz = V[m3 + 2];
+    double lx = L[m3], ly = L[m3 + 1], lz = L[m3 + 2];
+    if constexpr (Pending) {
+      // The same operations, in the same order, as secondHalfLone().
+      vx = vx + h * ax, vy = vy + h * ay, vz = vz + h * az;
+      lx = lx + h * T[m3], ly = ly + h * T[m3 + 1], lz = lz + h * T[m3 + 2];
+      const double v2 = vx * vx + vy * vy + vz * vz, l2 = lx * lx + ly * ly + lz * lz;
+      bad += !(v2 <= v2max) || !(l2 < 1e300) ? lone[m] : 0.0;
+    }
+    vx = vx + h * ax, vy = vy + h * ay, vz = vz + h * az;
     const double px = X[m3] + dt * vx, py = X[m3 + 1] + dt * vy, pz = X[m3 + 2] + dt * vz;
     // NaN fails every comparison, so !(x < limit) also catches it.
     bad += !(px * px + py * py + pz * pz < 1e300) ? lone[m] : 0.0;
-    const double lx = L[m3] + h * T[m3], ly = L[m3 + 1] + h * T[m3 + 1], lz = L[m3 + 2] + h * T[m3 + 2];
-    const double ii = I[m3];
+    lx = lx + h * T[m3], ly = ly + h * T[m3 + 1], lz = lz + h * T[m3 + 2];
+    const double ii = Contiguous ? SI[m] : I[m3];
     const double wx = lx / ii, wy = ly / ii, wz = lz / ii;
     // q + dt/2 (0, w) (x) q; one Newton step for 1/|q| takes the norm back to 1 (no sqrt, no
     // division), an exact normalisation catches a drift above 1e-6.
@@ -186,15 +202,21 @@ template <bool Contiguous>
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
 [[gnu::target_clones("avx512f", "avx2", "default")]]
 #endif
-bool firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool contiguous, const double* lone, const Vec3& g, double dt) {
-  if (contiguous) return firstHalfLoneT<true>(b, s, k0, n, lone, g, dt);
-  return firstHalfLoneT<false>(b, s, k0, n, lone, g, dt);
+bool firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool contiguous, bool pending, const double* lone, const Vec3& g, double dt,
+                   double v2max) {
+  if (pending) {
+    if (contiguous) return firstHalfLoneT<true, true>(b, s, k0, n, lone, g, dt, v2max);
+    return firstHalfLoneT<false, true>(b, s, k0, n, lone, g, dt, v2max);
+  }
+  if (contiguous) return firstHalfLoneT<true, false>(b, s, k0, n, lone, g, dt, v2max);
+  return firstHalfLoneT<false, false>(b, s, k0, n, lone, g, dt, v2max);
 }
 
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
 [[gnu::target_clones("avx512f", "avx2", "default")]]
 #endif
-bool secondHalfLone(BodyStore& b, std::size_t k0, int n, const double* lone, const Vec3& g, double dt, double v2max) {
+/// SI: the chunk's moments in the sphere column (a contiguous chunk), else null.
+bool secondHalfLone(BodyStore& b, const double* SI, std::size_t k0, int n, const double* lone, const Vec3& g, double dt, double v2max) {
   double *V = b.velocity.data()->data() + 3 * k0, *L = b.angularMomentum.data()->data() + 3 * k0;
   double* W = b.angularVelocity.data()->data() + 3 * k0;
   const double *F = b.force.data()->data() + 3 * k0, *T = b.torque.data()->data() + 3 * k0;
@@ -206,7 +228,7 @@ bool secondHalfLone(BodyStore& b, std::size_t k0, int n, const double* lone, con
     const int m3 = 3 * m;
     const double vx = V[m3] + h * (F[m3] / M[m] + gx), vy = V[m3 + 1] + h * (F[m3 + 1] / M[m] + gy), vz = V[m3 + 2] + h * (F[m3 + 2] / M[m] + gz);
     const double lx = L[m3] + h * T[m3], ly = L[m3 + 1] + h * T[m3 + 1], lz = L[m3 + 2] + h * T[m3 + 2];
-    const double ii = I[m3];
+    const double ii = SI ? SI[m] : I[m3];
     const double wx = lx / ii, wy = ly / ii, wz = lz / ii;
     // NaN fails every comparison, so !(x <= limit) also catches it. The position, which this
     // half does not change, was checked in the first.
@@ -220,10 +242,22 @@ bool secondHalfLone(BodyStore& b, std::size_t k0, int n, const double* lone, con
   return bad == 0.0;
 }
 
+/// The chunk [k0, k0 + m) is lone moving spheres only (kept as keepOthers() leaves it), body
+/// k0 + i owning sphere firstSphere[k0] + i.
+bool isContiguous(const BodyStore& b, std::size_t k0, int m, const std::vector<Kept>& kept) {
+  return kept.empty() && b.firstSphere[k0 + static_cast<std::size_t>(m) - 1] - b.firstSphere[k0] == m - 1;
+}
+
 /// Half kick of a clump k: V += h (F/m + g), L += h T.
 void kick(BodyStore& b, std::size_t k, double h, const Vec3& g) {
   b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
   b.angularMomentum[k] += h * b.torque[k];
+}
+
+/// Body k's velocity and angular momentum after the second half kick are finite and its speed is
+/// at most sqrt(v2max). (NaN fails every comparison, so !(x <= limit) also catches it.)
+bool kickedStateOk(const BodyStore& b, std::size_t k, double v2max) {
+  return b.velocity[k].squaredNorm() <= v2max && b.angularMomentum[k].squaredNorm() < 1e300;
 }
 
 /// Runs f(k0, m, lone, kept) for every chunk of bodies [k0, k0 + m), the chunks spread over the
@@ -247,15 +281,21 @@ bool forChunks(const BodyStore& b, const SphereStore& s, int threads, F&& f) {
 
 }  // namespace
 
-bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads) {
+bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, bool pendingKick, double maxSpeed) {
   const double h = 0.5 * dt;
+  const double v2max = maxSpeed * maxSpeed;
   return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
-    const bool contiguous = kept.empty() && b.firstSphere[k0 + static_cast<std::size_t>(m) - 1] - b.firstSphere[k0] == m - 1;
-    bool ok = firstHalfLone(b, s, k0, m, contiguous, lone, g, dt);
+    const bool contiguous = isContiguous(b, k0, m, kept);
+    bool ok = firstHalfLone(b, s, k0, m, contiguous, pendingKick, lone, g, dt, v2max);
     putBack(b, s, kept);
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
       if (b.fixed[k]) continue;
+      if (pendingKick) {
+        // The second half without omega, which the first half sets again before anything reads it.
+        kick(b, k, h, g);
+        if (!kickedStateOk(b, k, v2max)) ok = false;
+      }
       kick(b, k, h, g);
       b.position[k] += dt * b.velocity[k];
       b.orientation[k] = richardsonUpdate(b.orientation[k], b.inertia[k], b.angularMomentum[k], dt);
@@ -271,15 +311,15 @@ bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt,
   const double h = 0.5 * dt;
   const double v2max = maxSpeed * maxSpeed;
   return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
-    bool ok = secondHalfLone(b, k0, m, lone, g, dt, v2max);
+    const double* SI = isContiguous(b, k0, m, kept) ? s.inertia.data() + b.firstSphere[k0] : nullptr;
+    bool ok = secondHalfLone(b, SI, k0, m, lone, g, dt, v2max);
     putBack(b, s, kept);
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
       if (b.fixed[k]) continue;
       kick(b, k, h, g);
       b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
-      // NaN fails every comparison, so !(x <= limit) also catches it.
-      if (!(b.velocity[k].squaredNorm() <= v2max) || !(b.angularMomentum[k].squaredNorm() < 1e300)) ok = false;
+      if (!kickedStateOk(b, k, v2max)) ok = false;
     }
     return ok;
   });

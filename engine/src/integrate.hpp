@@ -8,7 +8,11 @@ namespace dem {
 /// First half kick + drift: V += dt/2 (F/m + g); X += dt V; L += dt/2 T; q(t+dt); omega(t+dt/2 L);
 /// the element spheres of moving bodies follow. Returns false if any moving body's new position
 /// is not finite (the step then fails like one that the second half rejects).
-bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads);
+/// pendingKick: the previous step's integrateSecondHalf() was not called; its kick (without
+/// omega, which this half sets again) and its checks come first, in the same pass, to the same
+/// bits: one pass over the bodies instead of two (World::advance).
+bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, bool pendingKick = false,
+                        double maxSpeed = 0.0);
 /// Second half kick: V += dt/2 (F/m + g); L += dt/2 T; omega from L. Returns false if any
 /// moving body has a non-finite velocity or angular momentum or a speed above maxSpeed (m/s).
 bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, double maxSpeed);

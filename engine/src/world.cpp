@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "air_drag.hpp"
 #include "bonds.hpp"
@@ -555,7 +556,9 @@ std::expected<void, std::string> World::setTimeStep(double dt) {
   return {};
 }
 
-std::expected<void, StepError> World::step() {
+std::expected<void, StepError> World::step() { return stepOnce(false); }
+
+std::expected<void, StepError> World::stepOnce(bool deferKick) {
   WorldImpl& w = *mImpl;
   const double dt = w.settings.timeStep;
   if (w.tableDirty) w.rebuildTable();
@@ -579,7 +582,8 @@ std::expected<void, StepError> World::step() {
   }
 
   auto t0 = Clock::now();
-  const bool placed = integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads);
+  const bool pending = std::exchange(w.kickPending, false);
+  const bool placed = integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, pending, w.settings.runawaySpeed);
   moveKinematicBodies(w, w.time + dt);
   updateWalls(w, w.time + dt, dt);
   w.times.integrate += since(t0);
@@ -597,7 +601,11 @@ std::expected<void, StepError> World::step() {
   w.times.contactForces += since(t0);
 
   t0 = Clock::now();
-  const bool ok = integrateSecondHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, w.settings.runawaySpeed);
+  bool ok = true;
+  if (deferKick && placed)
+    w.kickPending = true;
+  else
+    ok = integrateSecondHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, w.settings.runawaySpeed);
   w.times.integrate += since(t0);
   w.time += dt;
   ++w.stepCount;
@@ -610,12 +618,15 @@ std::expected<void, StepError> World::step() {
   return checkState(w);
 }
 
-std::expected<void, StepError> World::advance(double duration) {
-  const auto n = static_cast<std::int64_t>(std::llround(duration / mImpl->settings.timeStep));
+std::expected<void, StepError> World::steps(std::int64_t n) {
   for (std::int64_t k = 0; k < n; ++k) {
-    if (auto r = step(); !r) return r;
+    if (auto r = stepOnce(k + 1 < n); !r) return r;  // a failed step applies its own kick
   }
   return {};
+}
+
+std::expected<void, StepError> World::advance(double duration) {
+  return steps(static_cast<std::int64_t>(std::llround(duration / mImpl->settings.timeStep)));
 }
 
 double World::time() const { return mImpl->time; }

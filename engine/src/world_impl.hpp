@@ -88,6 +88,7 @@ struct WorldImpl {
   bool swapForces = false;
   bool liveValid = false;  ///< false after a rebuild, a restart or a change of the particle set
   bool needRebuild = true;
+  bool kickPending = false;  ///< the last step left its second half kick to the next (World::steps)
   double skin = 0.0;
   double reach = 0.0;            ///< extra detection reach beyond touch (JKR) (unit: m)
   double wallReachRadius = 0.0;  ///< max distance of any point of interest from a wall origin (m)

@@ -47,6 +47,44 @@ TEST_CASE("Two identical runs give identical bits, for 1 and 2 threads alike", "
   CHECK(w.contacts().size() == w.activeContactCount());
 }
 
+TEST_CASE("steps(n) fuses each second half kick into the next first half to the bits of n calls of step()", "[engine]") {
+  for (int variant = 0; variant < 3; ++variant) {
+    INFO("variant " << variant << " (0: lone spheres and clumps, 1: the same with frozen bodies, 2: Merge on 2 threads)");
+    World a = variant == 2 ? makeBed(2, false, MultiContact::Merge) : makeBed(1);
+    World b = variant == 2 ? makeBed(2, false, MultiContact::Merge) : makeBed(1);
+    if (variant == 1) {
+      // Bodies above 2 cm are frozen: fixed bodies among the moving ones of a chunk.
+      REQUIRE(a.freezeOutside(Vec3(-1, -1, -1), Vec3(1, 1, 0.02)) > 10);
+      REQUIRE(b.freezeOutside(Vec3(-1, -1, -1), Vec3(1, 1, 0.02)) > 10);
+    }
+    REQUIRE(a.steps(3000));
+    for (int k = 0; k < 3000; ++k) REQUIRE(b.step());
+    REQUIRE(a.activeContactCount() > 100);
+    CHECK(a.time() == b.time());
+    CHECK(sameBits(stateWords(a), stateWords(b)));
+  }
+}
+
+TEST_CASE("A runaway speed that a fused kick finds stops steps(n) with a dump", "[engine]") {
+  // A free sphere falls from 49.9 m/s: gravity takes it past the 50 m/s limit at step
+  // ceil(0.1 / (9.81 x 2e-5)) = 510.
+  WorldSettings s;
+  s.timeStep = 2e-5;
+  s.runawaySpeed = 50.0;
+  World w(s);
+  const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
+  w.addSphere(Vec3(1, 0, 0), 0.002, id);
+  const BodyIndex fast = w.addSphere(Vec3(0, 0, 0), 0.002, id, Vec3(0, 0, -49.9));
+  auto r = w.steps(1000);
+  REQUIRE_FALSE(r);
+  REQUIRE(r.error().particles.size() == 1);
+  CHECK(r.error().particles[0].body == fast);
+  CHECK(r.error().particles[0].velocity.z() < -50.0);
+  // step() by step() stops at the step that crosses the limit; steps() at that one or the next.
+  CHECK(w.stepCount() >= 510);
+  CHECK(w.stepCount() <= 511);
+}
+
 TEST_CASE("A bed of one material gives the same bits through the one-material pair filter as through the general one", "[engine]") {
   // The contact law must not depend on a material that no particle uses: a second, unused
   // material switches the engine from the filter without material lookups to the general one.

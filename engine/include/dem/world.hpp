@@ -89,7 +89,11 @@ class World {
   /// offending bodies (the state is that after the failed step); a time step above the stable
   /// fraction of the Rayleigh step is refused before anything moves.
   std::expected<void, StepError> step();
-  /// Steps until time() has grown by `duration` (s), rounded to whole steps.
+  /// n steps, to the same bits as n calls of step(), but faster: each step's second half kick is
+  /// applied with the next step's first half, in one pass over the bodies. A runaway found in
+  /// such a fused kick is reported at the end of the next step, if it still holds then.
+  std::expected<void, StepError> steps(std::int64_t n);
+  /// Steps until time() has grown by `duration` (s), rounded to whole steps (steps()).
   std::expected<void, StepError> advance(double duration);
 
   double time() const;            ///< (unit: s)
@@ -143,6 +147,8 @@ class World {
   std::expected<void, std::string> writeWallsVtu(const std::string& path) const;
 
  private:
+  /// One step; deferKick leaves its second half kick to the next step's first half (steps()).
+  std::expected<void, StepError> stepOnce(bool deferKick);
   void noteChange();
   std::unique_ptr<WorldImpl> mImpl;
 };
