@@ -54,8 +54,14 @@ int wallFeatures(const WallData& w, const Vec3& centre, double radius, double re
                  WallFeature* out);
 
 /// Velocity of the wall material point at x (world) (unit: m/s).
+/// v + omega x (x - origin), written out in Eigen's order (the same bits): GCC built the cross
+/// product from scalar stores and reloaded it as a two-row packet, a store-forwarding stall on
+/// every sphere-wall contact.
 inline Vec3 wallPointVelocity(const WallState& s, const Vec3& x) {
-  return s.velocity + s.angularVelocity.cross(x - s.pose.translation());
+  const Vec3& w = s.angularVelocity;
+  const Vec3& o = s.pose.translation();
+  const double rx = x.x() - o.x(), ry = x.y() - o.y(), rz = x.z() - o.z();
+  return {s.velocity.x() + (w.y() * rz - w.z() * ry), s.velocity.y() + (w.z() * rx - w.x() * rz), s.velocity.z() + (w.x() * ry - w.y() * rx)};
 }
 
 /// Empty if the servo settings are usable, else what is wrong with them (names the field).
