@@ -75,9 +75,10 @@ struct HertzBatch {
   alignas(64) double fx[cLanes], fy[cLanes], fz[cLanes];     ///< force on i (unit: N)
   alignas(64) double tix[cLanes], tiy[cLanes], tiz[cLanes];  ///< torque about the centre of i (unit: N m)
   alignas(64) double tjx[cLanes], tjy[cLanes], tjz[cLanes];  ///< torque about the centre of j (unit: N m)
-  // What a contact event needs.
+  // What a contact event needs (for walls, the normal and the overlap are inputs).
   alignas(64) double nx[cLanes], ny[cLanes], nz[cLanes], delta[cLanes], ai[cLanes], fn[cLanes];
   alignas(64) double ftx[cLanes], fty[cLanes], ftz[cLanes];
+  alignas(64) double vwx[cLanes], vwy[cLanes], vwz[cLanes];  ///< walls: the wall's velocity at the contact point (unit: m/s)
 };
 
 /// Fills the geometry inputs of lanes [0, n) from their i, j (what the pair filter writes inline).
@@ -97,5 +98,13 @@ inline void setGeometry(HertzBatch& b, int n, const HertzBatchData& d) {
 
 /// Evaluates lanes [0, n) (n <= cLanes) with time step dt (unit: s); the geometry inputs must be set.
 void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt);
+
+/// The same law for sphere-wall contacts (the engine's sphereWall): lane l = sphere i[l] against a
+/// wall feature with unit normal (nx, ny, nz)[l] towards the sphere, overlap delta[l] > 0, the
+/// wall's velocity at the contact point vw[l], the sphere's radius ri[l] and 1/m in invMassSum[l]
+/// (not frozen), spring k[l] (d.spring, d.springStride), parameters p[l]. R* = r_i, and the wall
+/// takes no rolling torque (the scalar path's lever 0). Writes the force on the sphere, its
+/// torque about its centre, the spring, ai, fn and ft; not tj, and not j's rows.
+void evaluateHertzWallBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt);
 
 }  // namespace dem::models

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <unordered_map>
 
 #include "merged_contacts.hpp"
@@ -113,18 +114,36 @@ struct WallResult {
   Vec3 torque = Vec3::Zero();      // about the sphere centre
   Vec3 wallTorque = Vec3::Zero();  // on the wall about its origin
   int contacts = 0;
+  bool batched = false;            // the contacts went to the WallBatch, which adds them itself
 };
 
-/// All features of sphere s against wall wi; updates the slots of `hist`.
+/// Sphere-wall contacts of the plain law waiting for the batch kernel (models::evaluateHertzWallBatch),
+/// one per lane, with what the flush needs to put the results where the scalar path would.
+struct WallBatch {
+  models::HertzBatch b;
+  int lanes = 0;
+  alignas(64) double spring[3 * models::HertzBatch::cLanes];  ///< the slots' springs (HertzBatchData::spring, stride 3)
+  std::int32_t entry[models::HertzBatch::cLanes];   ///< wall entry
+  std::int32_t wall[models::HertzBatch::cLanes];
+  WallSlot* slot[models::HertzBatch::cLanes];
+  Vec3 point[models::HertzBatch::cLanes];           ///< contact point xc (unit: m)
+};
+
+/// All features of sphere s against wall wi; updates the slots of `hist`. With a batch (not null),
+/// the contacts of a batchable law (no JKR, no multi-contact weights, a free sphere) are queued
+/// there for entry e instead (r.batched; flush() adds them).
 inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallHistory& hist, double dt, double invDt, WallResult& r,
-                       std::vector<ContactEvent>* events, const double* scale = nullptr, const double* dampScale = nullptr) {
+                       std::vector<ContactEvent>* events, const double* scale, const double* dampScale, WallBatch* batch,
+                       std::size_t e, const std::function<void()>& flush) {
   const SphereStore& s = w.spheres;
   const WallData& wall = w.walls[wi];
   const double R = s.radius[si];
   const double mergeCos = w.mergeCos;
   WallFeature f[cMaxWallFeatures];
-  const models::PairParams& p = w.table.at(s.material[si], wall.def.material);
+  const std::size_t q = static_cast<std::size_t>(s.material[si]) * w.table.count + static_cast<std::size_t>(wall.def.material);
+  const models::PairParams& p = w.table.params[q];
   const bool jkr = models::isJkrLaw(p.law);
+  r.batched = batch && !scale && w.table.batchable[q] && s.invMass[si] > 0.0;
   const int nf = wallFeatures(wall, s.position[si], R, jkr ? w.reach : 0.0, mergeCos, f);
   bool used[cMaxWallFeatures] = {false, false, false};
   for (int k = 0; k < nf; ++k) {
@@ -158,6 +177,27 @@ inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallH
     const double ai = R - 0.5 * in.delta;
     const Vec3 rci = -ai * in.n;
     const Vec3 xc = s.position[si] + rci;
+    if (r.batched) {
+      sl.history.active = 1;
+      models::HertzBatch& b = batch->b;
+      const int l = batch->lanes;
+      b.i[l] = static_cast<std::int32_t>(si);
+      b.k[l] = l;
+      b.p[l] = static_cast<std::int32_t>(q);
+      b.nx[l] = in.n.x(), b.ny[l] = in.n.y(), b.nz[l] = in.n.z();
+      b.delta[l] = in.delta;
+      b.ri[l] = R;
+      b.invMassSum[l] = s.invMass[si];
+      const Vec3 vw = wallPointVelocity(wall.state, xc);
+      b.vwx[l] = vw.x(), b.vwy[l] = vw.y(), b.vwz[l] = vw.z();
+      batch->spring[3 * l] = sl.history.xi.x(), batch->spring[3 * l + 1] = sl.history.xi.y(), batch->spring[3 * l + 2] = sl.history.xi.z();
+      batch->entry[l] = static_cast<std::int32_t>(e);
+      batch->wall[l] = static_cast<std::int32_t>(wi);
+      batch->slot[l] = &sl;
+      batch->point[l] = xc;
+      if (++batch->lanes == models::HertzBatch::cLanes) flush();
+      continue;
+    }
     in.omegaI = s.motion[si].omega;
     in.omegaMagI = s.motion[si].omegaMag;
     in.omegaInvI = s.motion[si].omegaInv;
@@ -542,22 +582,71 @@ void computeContactForces(WorldImpl& w) {
           }
       }
     }
-    // Sphere-wall entries.
+    // Sphere-wall entries. Contacts of the plain law wait in this thread's batch for the kernel;
+    // the flush adds them to their entries in queue order, which is the scalar path's feature
+    // order (every entry belongs to one thread, and a lane's bits do not depend on its batch).
+    WallBatch wb;
+    models::HertzBatchData wd;
+    wd.motion = s.motion.data();
+    wd.comOffset = s.comOffset.empty() ? nullptr : s.comOffset.data()->data();
+    wd.inertia = s.inertia.data();
+    wd.simple = s.simple.data();
+    wd.allLone = w.allLone;
+    wd.params = &w.table.columns;
+    wd.spring = wb.spring;
+    wd.springStride = 3;
+    const std::function<void()> flushWalls = [&] {
+      const int n = wb.lanes;
+      if (n == 0) return;
+      models::evaluateHertzWallBatch(wb.b, n, wd, dt);
+      const models::HertzBatch& b = wb.b;
+      // Written out component by component, in Eigen's order: Eigen's sums of small temporaries
+      // stored two doubles as scalars and reloaded them as one packet (a store-forwarding stall).
+      for (int l = 0; l < n; ++l) {
+        const auto e = static_cast<std::size_t>(wb.entry[l]);
+        const double fx = b.fx[l], fy = b.fy[l], fz = b.fz[l];
+        double* xi = wb.slot[l]->history.xi.data();
+        xi[0] = b.xix[l], xi[1] = b.xiy[l], xi[2] = b.xiz[l];
+        const Vec3& o = w.walls[static_cast<std::size_t>(wb.wall[l])].state.pose.translation();
+        const double ax = wb.point[l].x() - o.x(), ay = wb.point[l].y() - o.y(), az = wb.point[l].z() - o.z();
+        double* F = w.wallForces.force[e].data();
+        double* T = w.wallForces.torque[e].data();
+        double* WT = w.wallForces.wallTorque[e].data();
+        F[0] += fx, F[1] += fy, F[2] += fz;
+        T[0] += b.tix[l], T[1] += b.tiy[l], T[2] += b.tiz[l];
+        WT[0] += ay * -fz - az * -fy, WT[1] += az * -fx - ax * -fz, WT[2] += ax * -fy - ay * -fx;  // (x_c - origin) x (-F)
+        ++wallCount[e];
+        if (record) {
+          ContactEvent ev;
+          ev.sphereA = static_cast<SphereIndex>(b.i[l]);
+          ev.bodyA = s.body[static_cast<std::size_t>(b.i[l])];
+          ev.wall = static_cast<WallIndex>(wb.wall[l]);
+          ev.point = wb.point[l];
+          ev.normal = Vec3(b.nx[l], b.ny[l], b.nz[l]);
+          ev.overlap = b.delta[l];
+          ev.normalForce = b.fn[l];
+          ev.tangentialForce = Vec3(b.ftx[l], b.fty[l], b.ftz[l]);
+          wallEvents[e].push_back(ev);
+        }
+      }
+      wb.lanes = 0;
+    };
 #pragma omp for schedule(dynamic, 256) nowait
     for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
       const auto e = static_cast<std::size_t>(ee);
       WallResult r2;
-      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) {
-        w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
-        continue;  // wallCount[e] stays 0
-      }
-      sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]),
-                 w.wallHistory[e], dt, invDt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e));
+      // Zeroed first: a flush inside sphereWall may already add this entry's first contacts.
+      w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
+      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) continue;  // wallCount[e] stays 0
+      sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]), w.wallHistory[e], dt,
+                 invDt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e), &wb, e, flushWalls);
+      if (r2.batched) continue;
       w.wallForces.force[e] = r2.force;
       w.wallForces.torque[e] = r2.torque;
       w.wallForces.wallTorque[e] = r2.wallTorque;
       wallCount[e] = r2.contacts;
     }
+    flushWalls();
   }
   for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
 

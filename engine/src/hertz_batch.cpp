@@ -52,7 +52,9 @@ namespace {
 /// The lane loop. Uniform: every lane has the parameters of lane 0 (one material pair, the common
 /// case), so they are loaded once instead of gathered per lane. Lone: every sphere is a lone sphere
 /// (comOffset = 0), so the lever arms need no comOffset loads (0 + x is x: the same bits).
-template <bool Uniform, bool Lone>
+/// Wall: j is a wall (evaluateHertzWallBatch): the normal, the overlap and the wall's velocity at
+/// the contact point come in the lanes, R* = r_i, and j takes no torque.
+template <bool Uniform, bool Lone, bool Wall>
 [[gnu::always_inline]] inline void hertzLanes(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
   const double invDt = 1.0 / dt;
   constexpr double eps = CdtRolling::cOmegaEpsilon;
@@ -65,34 +67,41 @@ template <bool Uniform, bool Lone>
   // |omega| at 6, 1/|omega| at 7.
   alignas(64) double mi[8][HertzBatch::cLanes], mj[8][HertzBatch::cLanes];
   loadMotionRows(d.motion, b.i, n, mi);
-  loadMotionRows(d.motion, b.j, n, mj);
+  if constexpr (!Wall) loadMotionRows(d.motion, b.j, n, mj);
   const double* O = d.comOffset;
   const double* S = d.spring;
   const int ss = d.springStride;
   const int q0 = b.p[0];
 #pragma omp simd
   for (int l = 0; l < n; ++l) {
-    const int i3 = 3 * b.i[l], j3 = 3 * b.j[l], i = b.i[l], j = b.j[l], q = Uniform ? q0 : b.p[l], s0 = ss * b.k[l];
+    const int i3 = 3 * b.i[l], i = b.i[l], q = Uniform ? q0 : b.p[l], s0 = ss * b.k[l];
+    const int j = Wall ? 0 : b.j[l], j3 = 3 * j;
     // Geometry (physics.md 0): unit normal j -> i, overlap, effective radius, contact arms.
-    const double dx = b.dx[l], dy = b.dy[l], dz = b.dz[l];
-    const double dist = std::sqrt(b.r2[l]);
-    const double inv = 1.0 / dist;
-    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-    const double ri = b.ri[l], rj = b.rj[l];
-    const double rsum = ri + rj;
-    const double delta = rsum - dist;
-    const double rStar = ri * rj / rsum;
+    const double ri = b.ri[l], rj = Wall ? 0.0 : b.rj[l];
+    double nx, ny, nz, delta, rStar;
+    if constexpr (Wall) {
+      nx = b.nx[l], ny = b.ny[l], nz = b.nz[l], delta = b.delta[l], rStar = ri;
+    } else {
+      const double dx = b.dx[l], dy = b.dy[l], dz = b.dz[l];
+      const double dist = std::sqrt(b.r2[l]);
+      const double inv = 1.0 / dist;
+      nx = dx * inv, ny = dy * inv, nz = dz * inv;
+      const double rsum = ri + rj;
+      delta = rsum - dist;
+      rStar = ri * rj / rsum;
+    }
     const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
     const double rcix = -ai * nx, rciy = -ai * ny, rciz = -ai * nz;
     const double rcjx = aj * nx, rcjy = aj * ny, rcjz = aj * nz;
     // Relative velocity of the contact points, i minus j.
-    const double wix = mi[3][l], wiy = mi[4][l], wiz = mi[5][l], wjx = mj[3][l], wjy = mj[4][l], wjz = mj[5][l];
+    const double wix = mi[3][l], wiy = mi[4][l], wiz = mi[5][l];
+    const double wjx = Wall ? 0.0 : mj[3][l], wjy = Wall ? 0.0 : mj[4][l], wjz = Wall ? 0.0 : mj[5][l];
     const double vcix = mi[0][l] + (wiy * rciz - wiz * rciy);
     const double vciy = mi[1][l] + (wiz * rcix - wix * rciz);
     const double vciz = mi[2][l] + (wix * rciy - wiy * rcix);
-    const double vcjx = mj[0][l] + (wjy * rcjz - wjz * rcjy);
-    const double vcjy = mj[1][l] + (wjz * rcjx - wjx * rcjz);
-    const double vcjz = mj[2][l] + (wjx * rcjy - wjy * rcjx);
+    const double vcjx = Wall ? b.vwx[l] : mj[0][l] + (wjy * rcjz - wjz * rcjy);
+    const double vcjy = Wall ? b.vwy[l] : mj[1][l] + (wjz * rcjx - wjx * rcjz);
+    const double vcjz = Wall ? b.vwz[l] : mj[2][l] + (wjx * rcjy - wjy * rcjx);
     const double vrx = vcix - vcjx, vry = vciy - vcjy, vrz = vciz - vcjz;
     const double mStar = 1.0 / b.invMassSum[l];
     const double vn = vrx * nx + vry * ny + vrz * nz;
@@ -145,7 +154,7 @@ template <bool Uniform, bool Lone>
     // centre of mass (a lone sphere's comOffset is zero); capped so that one step cannot reverse
     // the spin.
     const double oix = Lone ? 0.0 : O[i3], oiy = Lone ? 0.0 : O[i3 + 1], oiz = Lone ? 0.0 : O[i3 + 2];
-    const double ojx = Lone ? 0.0 : O[j3], ojy = Lone ? 0.0 : O[j3 + 1], ojz = Lone ? 0.0 : O[j3 + 2];
+    const double ojx = Lone || Wall ? 0.0 : O[j3], ojy = Lone || Wall ? 0.0 : O[j3 + 1], ojz = Lone || Wall ? 0.0 : O[j3 + 2];
     const double lix = oix + rcix, liy = oiy + rciy, liz = oiz + rciz;
     const double ljx = ojx + rcjx, ljy = ojy + rcjy, ljz = ojz + rcjz;
     // A sphere centred on its body's centre of mass (every lone sphere) has the lever a_i, as in
@@ -154,8 +163,8 @@ template <bool Uniform, bool Lone>
     const double leverI = Lone || centredI ? ai : std::sqrt(lix * lix + liy * liy + liz * liz);
     const double leverJ = Lone || centredJ ? aj : std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
     const double muFn = muRC[q] * std::abs(fnEl);
-    const double wMagI = mi[6][l], wMagJ = mj[6][l], inI = d.inertia[i], inJ = d.inertia[j];
-    const double wInvI = mi[7][l], wInvJ = mj[7][l];  // loaded unconditionally: selects, not branches
+    const double wMagI = mi[6][l], wMagJ = Wall ? 0.0 : mj[6][l], inI = d.inertia[i], inJ = Wall ? 0.0 : d.inertia[j];
+    const double wInvI = mi[7][l], wInvJ = Wall ? 0.0 : mj[7][l];  // loaded unconditionally: selects, not branches
     double magI = muFn * leverI, magJ = muFn * leverJ;
     magI = (capC[q] != 0.0 && inI > 0.0) ? std::min(magI, inI * wMagI * invDt) : magI;
     magJ = (capC[q] != 0.0 && inJ > 0.0) ? std::min(magJ, inJ * wMagJ * invDt) : magJ;
@@ -170,13 +179,15 @@ template <bool Uniform, bool Lone>
     b.tix[l] = (rciy * Fz - rciz * Fy) + wix * kI;
     b.tiy[l] = (rciz * Fx - rcix * Fz) + wiy * kI;
     b.tiz[l] = (rcix * Fy - rciy * Fx) + wiz * kI;
-    b.tjx[l] = (rcjz * Fy - rcjy * Fz) + wjx * kJ;
-    b.tjy[l] = (rcjx * Fz - rcjz * Fx) + wjy * kJ;
-    b.tjz[l] = (rcjy * Fx - rcjx * Fy) + wjz * kJ;
-    b.nx[l] = nx;
-    b.ny[l] = ny;
-    b.nz[l] = nz;
-    b.delta[l] = delta;
+    if constexpr (!Wall) {
+      b.tjx[l] = (rcjz * Fy - rcjy * Fz) + wjx * kJ;
+      b.tjy[l] = (rcjx * Fz - rcjz * Fx) + wjy * kJ;
+      b.tjz[l] = (rcjy * Fx - rcjx * Fy) + wjz * kJ;
+      b.nx[l] = nx;
+      b.ny[l] = ny;
+      b.nz[l] = nz;
+      b.delta[l] = delta;
+    }
     b.ai[l] = ai;
     b.fn[l] = fn;
     b.ftx[l] = ftx;
@@ -185,12 +196,10 @@ template <bool Uniform, bool Lone>
   }
 }
 
-}  // namespace
-
-#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
-[[gnu::target_clones("avx512f", "avx2", "default")]]
-#endif
-void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
+/// Picks the lane loop for the batch: one parameter column, lone spheres only (checked here
+/// unless the caller said so).
+template <bool Wall>
+[[gnu::always_inline]] inline void dispatchLanes(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
   bool uniform = d.uniform, lone = d.allLone;
   if (!uniform) {
     uniform = true;
@@ -198,12 +207,24 @@ void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt
   }
   if (!lone && d.simple) {
     lone = true;
-    for (int l = 0; l < n; ++l) lone &= (d.simple[b.i[l]] & d.simple[b.j[l]]) != 0;
+    for (int l = 0; l < n; ++l) lone &= (d.simple[b.i[l]] & (Wall ? std::uint8_t{1} : d.simple[b.j[l]])) != 0;
   }
-  if (uniform && lone) return hertzLanes<true, true>(b, n, d, dt);
-  if (uniform) return hertzLanes<true, false>(b, n, d, dt);
-  if (lone) return hertzLanes<false, true>(b, n, d, dt);
-  hertzLanes<false, false>(b, n, d, dt);
+  if (uniform && lone) return hertzLanes<true, true, Wall>(b, n, d, dt);
+  if (uniform) return hertzLanes<true, false, Wall>(b, n, d, dt);
+  if (lone) return hertzLanes<false, true, Wall>(b, n, d, dt);
+  hertzLanes<false, false, Wall>(b, n, d, dt);
 }
+
+}  // namespace
+
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+void evaluateHertzBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt) { dispatchLanes<false>(b, n, d, dt); }
+
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+void evaluateHertzWallBatch(HertzBatch& b, int n, const HertzBatchData& d, double dt) { dispatchLanes<true>(b, n, d, dt); }
 
 }  // namespace dem::models

@@ -60,22 +60,14 @@ ContactOutput reference(const PairParams& p, const Sphere& a, const Sphere& b, d
 
 double relErr(const Vec3& got, const Vec3& want, double scale) { return (got - want).norm() / std::max(want.norm(), scale); }
 
-}  // namespace
+struct ParamTable {
+  std::vector<PairParams> params;
+  HertzParamColumns columns;
+};
 
-TEST_CASE("simd transpose8: element k of vector l becomes element l of vector k", "[kernel][batch]") {
-  dem::simd::V8 in[8], out[8];
-  for (int l = 0; l < 8; ++l)
-    for (int k = 0; k < 8; ++k) in[l][k] = 10.0 * l + k;
-  dem::simd::transpose8(in, out);
-  for (int k = 0; k < 8; ++k)
-    for (int l = 0; l < 8; ++l) CHECK(out[k][l] == 10.0 * l + k);
-}
-
-TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with type A rolling", "[kernel][batch]") {
-  std::mt19937_64 rng(12345);
-  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
-  const double dt = 2e-6;
-  // Parameter columns: the four switches of the batch in every combination, two rolling laws.
+/// Parameter columns: the four switches of the batch in every combination, two rolling laws.
+ParamTable paramTable(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> pos(0.0, 1.0);
   std::vector<PairParams> table;
   for (int law = 0; law < 2; ++law)
     for (int bits = 0; bits < 16; ++bits) {
@@ -94,8 +86,29 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
       REQUIRE(batchable(p));
       table.push_back(p);
     }
-  HertzParamColumns cols;
-  cols.build(table);
+  ParamTable t{table, {}};
+  t.columns.build(table);
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("simd transpose8: element k of vector l becomes element l of vector k", "[kernel][batch]") {
+  dem::simd::V8 in[8], out[8];
+  for (int l = 0; l < 8; ++l)
+    for (int k = 0; k < 8; ++k) in[l][k] = 10.0 * l + k;
+  dem::simd::transpose8(in, out);
+  for (int k = 0; k < 8; ++k)
+    for (int l = 0; l < 8; ++l) CHECK(out[k][l] == 10.0 * l + k);
+}
+
+TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with type A rolling", "[kernel][batch]") {
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  const double dt = 2e-6;
+  const ParamTable pt = paramTable(rng);
+  const std::vector<PairParams>& table = pt.params;
+  const HertzParamColumns& cols = pt.columns;
 
   // 32 pairs (one full batch) per round, sphere 2l and 2l+1; springs from earlier steps.
   constexpr int n = HertzBatch::cLanes;
@@ -220,5 +233,130 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
   CHECK(sliding > 50);
   CHECK(capped > 10);
   CHECK(frozen > 10);
+  CHECK(clumps > 100);
+}
+
+TEST_CASE("hertz wall batch: every lane matches the scalar law with the inputs of the sphere-wall path", "[kernel][batch]") {
+  std::mt19937_64 rng(777);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  const double dt = 2e-6;
+  const ParamTable pt = paramTable(rng);
+  const std::vector<PairParams>& table = pt.params;
+  const HertzParamColumns& cols = pt.columns;
+  constexpr int n = HertzBatch::cLanes;
+  int sliding = 0, capped = 0, clumps = 0, checked = 0;
+  double worst = 0.0;
+  for (int round = 0; round < 24; ++round) {
+    std::vector<Sphere> sp(n);
+    std::vector<ContactHistory> hist(n), histRef(n);
+    std::vector<Vec3> normal(n), wallVelocity(n), wallOmega(n);
+    std::vector<double> delta(n);
+    for (int l = 0; l < n; ++l) {
+      const auto L = static_cast<std::size_t>(l);
+      Sphere& a = sp[L];
+      a.r = 1e-3 * (1.0 + 3.0 * pos(rng));
+      a.x = Vec3(u(rng), u(rng), u(rng)) * 0.1;
+      a.v = Vec3(u(rng), u(rng), u(rng)) * 0.5;
+      a.w = (l % 7 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 50.0);
+      const double m = 1e-4 * (1.0 + pos(rng));
+      a.invMass = 1.0 / m;
+      a.inertia = 0.4 * m * a.r * a.r * ((l % 5 == 0) ? 1e-4 : 1.0);
+      a.simple = (l % 3 != 0) || round >= 18;  // rounds 18-23: lone spheres only
+      a.off = a.simple ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 2e-3);
+      normal[L] = Vec3(u(rng), u(rng), u(rng)).normalized();
+      delta[L] = a.r * 0.02 * pos(rng) + 1e-9;
+      // A moving, turning wall: its velocity at the contact point, and its spin (which the law
+      // does not use for the sphere's torque).
+      wallVelocity[L] = (l % 4 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 0.3);
+      wallOmega[L] = (l % 2 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 5.0);
+      const double springLen = (l % 4 == 0) ? 0.0 : (l % 4 == 1 ? 1e-3 : 1e-7) * pos(rng);
+      hist[L].xi = Vec3(u(rng), u(rng), u(rng)) * springLen;
+      histRef[L] = hist[L];
+      clumps += a.simple ? 0 : 1;
+    }
+    std::vector<Vec3> O;
+    std::vector<SphereMotion> MO;
+    std::vector<double> IN;
+    std::vector<std::uint8_t> SIMPLE;
+    for (const Sphere& s : sp) {
+      MO.push_back({s.v, s.w, wMag(s), wInv(s)});
+      O.push_back(s.off);
+      IN.push_back(s.inertia);
+      SIMPLE.push_back(s.simple ? 1 : 0);
+    }
+    HertzBatchData d;
+    d.motion = MO.data();
+    d.comOffset = O.data()->data();
+    d.inertia = IN.data();
+    d.simple = SIMPLE.data();
+    d.params = &cols;
+    d.spring = hist.data()->xi.data();
+    d.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+    d.allLone = round >= 21;  // the caller's shortcuts, where they hold
+    d.uniform = round >= 12;
+    HertzBatch b;
+    const int lanes = round == 23 ? 19 : n;
+    for (int l = 0; l < lanes; ++l) {
+      const auto L = static_cast<std::size_t>(l);
+      b.i[l] = l;
+      b.k[l] = l;
+      b.p[l] = round >= 12 ? round % static_cast<int>(table.size()) : (round * n + l) % static_cast<int>(table.size());
+      b.nx[l] = normal[L].x(), b.ny[l] = normal[L].y(), b.nz[l] = normal[L].z();
+      b.delta[l] = delta[L];
+      b.ri[l] = sp[L].r;
+      b.invMassSum[l] = sp[L].invMass;
+      b.vwx[l] = wallVelocity[L].x(), b.vwy[l] = wallVelocity[L].y(), b.vwz[l] = wallVelocity[L].z();
+    }
+    evaluateHertzWallBatch(b, lanes, d, dt);
+    for (int l = 0; l < lanes; ++l) {
+      const auto L = static_cast<std::size_t>(l);
+      const Sphere& a = sp[L];
+      const PairParams& p = table[static_cast<std::size_t>(b.p[l])];
+      // The inputs as the engine's sphere-wall path builds them.
+      ContactInput in;
+      in.n = normal[L];
+      in.delta = delta[L];
+      const double ai = a.r - 0.5 * in.delta;
+      const Vec3 rci = -ai * in.n;
+      in.omegaI = a.w;
+      in.omegaMagI = wMag(a);
+      in.omegaInvI = wInv(a);
+      in.omegaJ = wallOmega[L];
+      in.vRel = (a.v + a.w.cross(rci)) - wallVelocity[L];
+      in.rStar = a.r;
+      in.mStar = 1.0 / a.invMass;
+      in.dt = dt;
+      in.leverI = (a.off + rci).norm();
+      in.leverJ = 0.0;
+      in.inertiaI = a.inertia;
+      ContactOutput want;
+      evaluateContact(p, in, histRef[L], want);
+      const Vec3 wantF = want.fn * in.n + want.ft;
+      const Vec3 wantT = want.torqueI + rci.cross(wantF);
+      const double fScale = 1e-12 * std::max(1.0, wantF.norm());
+      const double tScale = 1e-12 * std::max(1e-3, wantF.norm() * a.r);
+      const double eF = relErr(Vec3(b.fx[l], b.fy[l], b.fz[l]), wantF, fScale);
+      const double eT = relErr(Vec3(b.tix[l], b.tiy[l], b.tiz[l]), wantT, tScale);
+      const double eXi = relErr(Vec3(b.xix[l], b.xiy[l], b.xiz[l]), histRef[L].xi, 1e-18);
+      const double eFn = std::abs(b.fn[l] - want.fn) / std::max(std::abs(want.fn), 1e-12);
+      INFO("round " << round << " lane " << l << " law " << static_cast<int>(p.law) << " coulomb " << static_cast<int>(p.coulomb)
+                    << " clip " << p.clip << " rescale " << p.rescale << " cap " << p.torqueCap);
+      CHECK(eF < 1e-10);
+      CHECK(eT < 1e-10);
+      CHECK(eXi < 1e-10);
+      CHECK(eFn < 1e-10);
+      CHECK(b.ai[l] == ai);
+      worst = std::max({worst, eF, eT, eXi, eFn});
+      const double limit = p.mu * std::abs(p.coulomb == Coulomb::TotalNormal ? want.fn : want.fnLimit);
+      if (want.ft.norm() >= limit * (1.0 - 1e-9)) ++sliding;
+      if (p.torqueCap && p.law == LawId::HertzCdt && a.inertia > 0 && p.muR * want.fnLimit * ai > a.inertia * wMag(a) / dt && wMag(a) > 0)
+        ++capped;
+      ++checked;
+    }
+  }
+  INFO("worst relative difference " << worst);
+  CHECK(checked == 23 * n + 19);
+  CHECK(sliding > 30);
+  CHECK(capped > 10);
   CHECK(clumps > 100);
 }
