@@ -212,10 +212,10 @@ bool firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool con
   return firstHalfLoneT<false, false>(b, s, k0, n, lone, g, dt, v2max);
 }
 
+/// SI: the chunk's moments in the sphere column (a contiguous chunk), else null.
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
 [[gnu::target_clones("avx512f", "avx2", "default")]]
 #endif
-/// SI: the chunk's moments in the sphere column (a contiguous chunk), else null.
 bool secondHalfLone(BodyStore& b, const double* SI, std::size_t k0, int n, const double* lone, const Vec3& g, double dt, double v2max) {
   double *V = b.velocity.data()->data() + 3 * k0, *L = b.angularMomentum.data()->data() + 3 * k0;
   double* W = b.angularVelocity.data()->data() + 3 * k0;
