@@ -11,7 +11,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
-#include <functional>
 #include <unordered_map>
 
 #include "merged_contacts.hpp"
@@ -132,15 +131,16 @@ struct WallBatch {
 /// All features of sphere s against wall wi; updates the slots of `hist`. With a batch (not null),
 /// the contacts of a batchable law (no JKR, no multi-contact weights, a free sphere) are queued
 /// there for entry e instead (r.batched; flush() adds them).
+template <class Flush>
 inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallHistory& hist, double dt, double invDt, WallResult& r,
                        std::vector<ContactEvent>* events, const double* scale, const double* dampScale, WallBatch* batch,
-                       std::size_t e, const std::function<void()>& flush) {
+                       std::size_t e, Flush&& flush) {
   const SphereStore& s = w.spheres;
   const WallData& wall = w.walls[wi];
   const double R = s.radius[si];
   const double mergeCos = w.mergeCos;
   WallFeature f[cMaxWallFeatures];
-  const std::size_t q = static_cast<std::size_t>(s.material[si]) * w.table.count + static_cast<std::size_t>(wall.def.material);
+  const std::size_t q = w.table.index(s.material[si], wall.def.material);
   const models::PairParams& p = w.table.params[q];
   const bool jkr = models::isJkrLaw(p.law);
   r.batched = batch && !scale && w.table.batchable[q] && s.invMass[si] > 0.0;
@@ -595,7 +595,7 @@ void computeContactForces(WorldImpl& w) {
     wd.params = &w.table.columns;
     wd.spring = wb.spring;
     wd.springStride = 3;
-    const std::function<void()> flushWalls = [&] {
+    auto flushWalls = [&] {
       const int n = wb.lanes;
       if (n == 0) return;
       models::evaluateHertzWallBatch(wb.b, n, wd, dt);
