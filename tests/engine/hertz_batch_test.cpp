@@ -60,6 +60,39 @@ ContactOutput reference(const PairParams& p, const Sphere& a, const Sphere& b, d
 
 double relErr(const Vec3& got, const Vec3& want, double scale) { return (got - want).norm() / std::max(want.norm(), scale); }
 
+/// A sphere's motion and mass (its radius already drawn), as both tests draw them for lane l: some
+/// without spin, some with a tiny moment (the type A cap bites), clump elements off centre.
+void drawMotion(Sphere& s, std::mt19937_64& rng, int l, bool simple) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  s.v = Vec3(u(rng), u(rng), u(rng)) * 0.5;
+  s.w = (l % 7 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 50.0);
+  const double m = 1e-4 * (1.0 + pos(rng));
+  s.invMass = 1.0 / m;
+  s.inertia = 0.4 * m * s.r * s.r * ((l % 5 == 0) ? 1e-4 : 1.0);
+  s.simple = simple;
+  s.off = s.simple ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 2e-3);
+}
+
+/// A spring from earlier steps for lane l: sometimes far beyond the Coulomb limit (sliding),
+/// sometimes none.
+Vec3 drawSpring(std::mt19937_64& rng, int l) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  const double springLen = (l % 4 == 0) ? 0.0 : (l % 4 == 1 ? 1e-3 : 1e-7) * pos(rng);
+  return Vec3(u(rng), u(rng), u(rng)) * springLen;
+}
+
+/// How many lanes the draw put in each regime the batch must get right, from the scalar result.
+struct Regimes {
+  int sliding = 0, capped = 0;
+  /// Sphere a of the lane, its rolling lever `lever`.
+  void count(const PairParams& p, const ContactOutput& want, const Sphere& a, double lever, double dt) {
+    const double limit = p.mu * std::abs(p.coulomb == Coulomb::TotalNormal ? want.fn : want.fnLimit);
+    if (want.ft.norm() >= limit * (1.0 - 1e-9)) ++sliding;
+    if (p.torqueCap && p.law == LawId::HertzCdt && a.inertia > 0 && p.muR * want.fnLimit * lever > a.inertia * wMag(a) / dt && wMag(a) > 0)
+      ++capped;
+  }
+};
+
 struct ParamTable {
   std::vector<PairParams> params;
   HertzParamColumns columns;
@@ -112,7 +145,8 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
 
   // 32 pairs (one full batch) per round, sphere 2l and 2l+1; springs from earlier steps.
   constexpr int n = HertzBatch::cLanes;
-  int sliding = 0, capped = 0, frozen = 0, clumps = 0, checked = 0, uniformRounds = 0, loneRounds = 0;
+  Regimes regimes;
+  int frozen = 0, clumps = 0, checked = 0, uniformRounds = 0, loneRounds = 0;
   double worst = 0.0;
   for (int round = 0; round < 40; ++round) {
     std::vector<Sphere> sp(2 * n);
@@ -126,23 +160,14 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
       const double delta = (a.r + b.r) * 0.02 * pos(rng) + 1e-9;
       a.x = Vec3(u(rng), u(rng), u(rng)) * 0.1;
       b.x = a.x - dir * (a.r + b.r - delta);
-      for (Sphere* s : {&a, &b}) {
-        s->v = Vec3(u(rng), u(rng), u(rng)) * 0.5;
-        s->w = (l % 7 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 50.0);
-        const double m = 1e-4 * (1.0 + pos(rng));
-        s->invMass = 1.0 / m;
-        s->inertia = 0.4 * m * s->r * s->r * ((l % 5 == 0) ? 1e-4 : 1.0);  // tiny: the type A cap bites
-        s->simple = (l % 3 != 0) || (round >= 30 && round < 36);  // rounds 30-35: lone spheres only (the kernel's Lone path)
-        s->off = s->simple ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 2e-3);
-      }
+      // Rounds 30-35: lone spheres only (the kernel's Lone path).
+      for (Sphere* s : {&a, &b}) drawMotion(*s, rng, l, (l % 3 != 0) || (round >= 30 && round < 36));
       if (l % 11 == 0) {  // one side frozen
         b.invMass = 0.0;
         b.inertia = 0.0;
         ++frozen;
       }
-      // A spring from earlier steps, sometimes far beyond the Coulomb limit (sliding), sometimes none.
-      const double springLen = (l % 4 == 0) ? 0.0 : (l % 4 == 1 ? 1e-3 : 1e-7) * pos(rng);
-      hist[static_cast<std::size_t>(l)].xi = Vec3(u(rng), u(rng), u(rng)) * springLen;
+      hist[static_cast<std::size_t>(l)].xi = drawSpring(rng, l);
       histRef[static_cast<std::size_t>(l)] = hist[static_cast<std::size_t>(l)];
       clumps += a.simple ? 0 : 1;
     }
@@ -216,11 +241,7 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
       CHECK(eXi < 1e-10);
       CHECK(eFn < 1e-10);
       worst = std::max({worst, eF, eTi, eTj, eXi, eFn});
-      const double limit = p.mu * std::abs(p.coulomb == Coulomb::TotalNormal ? want.fn : want.fnLimit);
-      if (want.ft.norm() >= limit * (1.0 - 1e-9)) ++sliding;
-      if (p.torqueCap && p.law == LawId::HertzCdt && sp[2 * L].inertia > 0 &&
-          p.muR * want.fnLimit * sp[2 * L].r > sp[2 * L].inertia * wMag(sp[2 * L]) / dt && wMag(sp[2 * L]) > 0)
-        ++capped;
+      regimes.count(p, want, sp[2 * L], sp[2 * L].r, dt);
       ++checked;
     }
   }
@@ -230,8 +251,8 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
   CHECK(uniformRounds == 10);
   CHECK(loneRounds == 6);
   // The draw exercised every regime.
-  CHECK(sliding > 50);
-  CHECK(capped > 10);
+  CHECK(regimes.sliding > 50);
+  CHECK(regimes.capped > 10);
   CHECK(frozen > 10);
   CHECK(clumps > 100);
 }
@@ -244,7 +265,8 @@ TEST_CASE("hertz wall batch: every lane matches the scalar law with the inputs o
   const std::vector<PairParams>& table = pt.params;
   const HertzParamColumns& cols = pt.columns;
   constexpr int n = HertzBatch::cLanes;
-  int sliding = 0, capped = 0, clumps = 0, checked = 0;
+  Regimes regimes;
+  int clumps = 0, checked = 0;
   double worst = 0.0;
   for (int round = 0; round < 24; ++round) {
     std::vector<Sphere> sp(n);
@@ -256,21 +278,14 @@ TEST_CASE("hertz wall batch: every lane matches the scalar law with the inputs o
       Sphere& a = sp[L];
       a.r = 1e-3 * (1.0 + 3.0 * pos(rng));
       a.x = Vec3(u(rng), u(rng), u(rng)) * 0.1;
-      a.v = Vec3(u(rng), u(rng), u(rng)) * 0.5;
-      a.w = (l % 7 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 50.0);
-      const double m = 1e-4 * (1.0 + pos(rng));
-      a.invMass = 1.0 / m;
-      a.inertia = 0.4 * m * a.r * a.r * ((l % 5 == 0) ? 1e-4 : 1.0);
-      a.simple = (l % 3 != 0) || round >= 18;  // rounds 18-23: lone spheres only
-      a.off = a.simple ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 2e-3);
+      drawMotion(a, rng, l, (l % 3 != 0) || round >= 18);  // rounds 18-23: lone spheres only
       normal[L] = Vec3(u(rng), u(rng), u(rng)).normalized();
       delta[L] = a.r * 0.02 * pos(rng) + 1e-9;
       // A moving, turning wall: its velocity at the contact point, and its spin (which the law
       // does not use for the sphere's torque).
       wallVelocity[L] = (l % 4 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 0.3);
       wallOmega[L] = (l % 2 == 0) ? Vec3(Vec3::Zero()) : Vec3(Vec3(u(rng), u(rng), u(rng)) * 5.0);
-      const double springLen = (l % 4 == 0) ? 0.0 : (l % 4 == 1 ? 1e-3 : 1e-7) * pos(rng);
-      hist[L].xi = Vec3(u(rng), u(rng), u(rng)) * springLen;
+      hist[L].xi = drawSpring(rng, l);
       histRef[L] = hist[L];
       clumps += a.simple ? 0 : 1;
     }
@@ -347,16 +362,13 @@ TEST_CASE("hertz wall batch: every lane matches the scalar law with the inputs o
       CHECK(eFn < 1e-10);
       CHECK(b.ai[l] == ai);
       worst = std::max({worst, eF, eT, eXi, eFn});
-      const double limit = p.mu * std::abs(p.coulomb == Coulomb::TotalNormal ? want.fn : want.fnLimit);
-      if (want.ft.norm() >= limit * (1.0 - 1e-9)) ++sliding;
-      if (p.torqueCap && p.law == LawId::HertzCdt && a.inertia > 0 && p.muR * want.fnLimit * ai > a.inertia * wMag(a) / dt && wMag(a) > 0)
-        ++capped;
+      regimes.count(p, want, a, ai, dt);
       ++checked;
     }
   }
   INFO("worst relative difference " << worst);
   CHECK(checked == 23 * n + 19);
-  CHECK(sliding > 30);
-  CHECK(capped > 10);
+  CHECK(regimes.sliding > 30);
+  CHECK(regimes.capped > 10);
   CHECK(clumps > 100);
 }

@@ -26,6 +26,19 @@ std::string tempPath(const std::string& name) {
   return (dir / name).string();
 }
 
+/// Two free soil spheres (R = 2 mm) with a runaway limit of 50 m/s and time step dt: body 0 at
+/// rest at `rest`, body 1 at `x` with velocity `v`.
+World runawayPair(double dt, const Vec3& rest, const Vec3& x, const Vec3& v) {
+  WorldSettings s;
+  s.timeStep = dt;
+  s.runawaySpeed = 50.0;
+  World w(s);
+  const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
+  w.addSphere(rest, 0.002, id);
+  w.addSphere(x, 0.002, id, v);
+  return w;
+}
+
 }  // namespace
 
 TEST_CASE("Two identical runs give identical bits, for 1 and 2 threads alike", "[engine]") {
@@ -68,13 +81,8 @@ TEST_CASE("steps(n) fuses each second half kick into the next first half to the 
 TEST_CASE("A runaway speed that a fused kick finds stops steps(n) with a dump", "[engine]") {
   // A free sphere falls from 49.9 m/s: gravity takes it past the 50 m/s limit at step
   // ceil(0.1 / (9.81 x 2e-5)) = 510.
-  WorldSettings s;
-  s.timeStep = 2e-5;
-  s.runawaySpeed = 50.0;
-  World w(s);
-  const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
-  w.addSphere(Vec3(1, 0, 0), 0.002, id);
-  const BodyIndex fast = w.addSphere(Vec3(0, 0, 0), 0.002, id, Vec3(0, 0, -49.9));
+  World w = runawayPair(2e-5, Vec3(1, 0, 0), Vec3(0, 0, 0), Vec3(0, 0, -49.9));
+  const BodyIndex fast = 1;
   auto r = w.steps(1000);
   REQUIRE_FALSE(r);
   REQUIRE(r.error().particles.size() == 1);
@@ -159,13 +167,8 @@ TEST_CASE("A checkpoint-restart run gives the same bits as an uninterrupted one"
 }
 
 TEST_CASE("NaN and runaway speeds stop the run with a dump of the offending particles", "[engine]") {
-  WorldSettings s;
-  s.timeStep = 1e-5;
-  s.runawaySpeed = 50.0;
-  World w(s);
-  const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
-  w.addSphere(Vec3(0, 0, 0), 0.002, id);
-  const BodyIndex fast = w.addSphere(Vec3(0.1, 0, 0), 0.002, id, Vec3(60.0, 0, 0));
+  World w = runawayPair(1e-5, Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(60.0, 0, 0));
+  const BodyIndex fast = 1;
   auto r = w.step();
   REQUIRE_FALSE(r);
   REQUIRE(r.error().particles.size() == 1);
