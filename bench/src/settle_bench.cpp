@@ -164,6 +164,7 @@ SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) 
   const int blocks = std::clamp(o.blocks, 1, 8);
   std::vector<double> perStep;
   const long rebuilds0 = static_cast<long>(w.phaseTimes().rebuilds);
+  const PhaseTimes ph0 = w.phaseTimes();
   for (int b = 0; b < blocks; ++b) {
     t0 = Clock::now();
     const double c0 = cpuSeconds();
@@ -176,6 +177,14 @@ SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) 
                        cpu / steps, 1e9 * cpu / steps / static_cast<double>(w.bodyCount()));
   }
   r.rebuildsSettled = static_cast<long>(w.phaseTimes().rebuilds) - rebuilds0;
+  {
+    const PhaseTimes ph = w.phaseTimes();
+    const double per = 1e9 / (static_cast<double>(blocks) * steps * n);
+    log << fmt::format("  ours phases (wall clock, ns/particle-step over the blocks): contact forces {:.1f}, integration {:.1f}, "
+                       "wall geometry {:.1f}, rebuilds {:.1f}\n",
+                       per * (ph.contactForces - ph0.contactForces), per * (ph.integrate - ph0.integrate),
+                       per * (ph.narrowPhase - ph0.narrowPhase), per * (ph.broadPhase - ph0.broadPhase));
+  }
   std::sort(perStep.begin(), perStep.end());
   r.settledRate = n / perStep[perStep.size() / 2];
   r.contacts = w.activeContactCount();
