@@ -327,7 +327,11 @@ struct PairRangeSettings {
 /// pending batch is flushed before a scalar pair so that the order holds. Returns the number of
 /// active contacts.
 /// OneLaw: a single material whose pairs the batch takes (q = 0 for every pair, no material loads).
-template <bool OneLaw, class Sink>
+/// How many pairs ahead the loop prefetches (8 and 16 measured the same; 8 is a little more
+/// than one batch of lanes).
+constexpr std::size_t cPrefetchPairs = 8;
+
+template <bool OneLaw, bool Prefetch, class Sink>
 std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
   if (k0 >= k1) return 0;  // no pairs: the columns below may be empty (data() of an empty vector is null)
   const SphereStore& s = w.spheres;
@@ -358,6 +362,8 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
   // reloaded after every store.
   const SphereIndex* first = w.pairs.first.data();
   const SphereIndex* second = w.pairs.second.data();
+  const Vec3* const F = s.force.data();
+  const Vec3* const T = s.torque.data();
   auto flush = [&](int n) __attribute__((noinline)) {
     models::evaluateHertzBatch(b, n, bd, rs.dt);
     {
@@ -410,6 +416,20 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
     const std::size_t qi = OneLaw ? 0 : static_cast<std::size_t>(mat[i]) * nMat;
     for (std::size_t k = kb; k < ke; ++k) {
       const auto j = static_cast<std::size_t>(second[k]);
+      if constexpr (Prefetch) {
+        // The data that miss the cache in a large bed: the partner's motion record (the kernel's
+        // gather), its force and torque (the scatter) and the spring. The partner of a pair
+        // between layers lies a layer of spheres away; the hardware prefetchers do not follow
+        // these sparse streams far enough ahead. The partner's position is not prefetched: it
+        // is read at once, and prefetching it too measured slower.
+        if (k + cPrefetchPairs < k1) {
+          const auto jp = static_cast<std::size_t>(second[k + cPrefetchPairs]);
+          __builtin_prefetch(bd.motion + jp);
+          __builtin_prefetch(xi + k + cPrefetchPairs, 1);
+          __builtin_prefetch(F + jp, 1);
+          __builtin_prefetch(T + jp, 1);
+        }
+      }
       if (!OneLaw && merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
       const std::size_t q = OneLaw ? 0 : qi + static_cast<std::size_t>(mat[j]);
       if (OneLaw || (batching && batchQ[q])) {
@@ -468,7 +488,12 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
 template <class Sink>
 std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
   const bool oneLaw = !rs.weighted && !rs.merge && w.table.count == 1 && w.table.batchable[0];
-  return oneLaw ? pairRangeT<true>(w, rs, k0, k1, sink, ev) : pairRangeT<false>(w, rs, k0, k1, sink, ev);
+  // WorldSettings::prefetchSpheres: large beds, whose columns no longer fit the last-level cache.
+  // Measured on the settle benchmark (README, Speed): faster at 200k spheres, a little slower at
+  // 10k, where the data are in the cache anyway.
+  if (static_cast<std::int64_t>(w.spheres.size()) >= w.settings.prefetchSpheres)
+    return oneLaw ? pairRangeT<true, true>(w, rs, k0, k1, sink, ev) : pairRangeT<false, true>(w, rs, k0, k1, sink, ev);
+  return oneLaw ? pairRangeT<true, false>(w, rs, k0, k1, sink, ev) : pairRangeT<false, false>(w, rs, k0, k1, sink, ev);
 }
 
 /// PairList::owner for `ranges` contiguous pair ranges [np t / ranges, np (t + 1) / ranges).

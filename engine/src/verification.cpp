@@ -1026,8 +1026,8 @@ void caseWallServo(Rows& rows) {
 
 // ---- determinism and checkpoints ---------------------------------------------------------------
 
-World makeBed(int threads, bool record, MultiContact mode) {
-  WorldSettings s;
+World makeBed(int threads, bool record, MultiContact mode, const WorldSettings& base) {
+  WorldSettings s = base;
   s.multiContact = mode;
   s.timeStep = 1e-5;
   s.threads = threads;

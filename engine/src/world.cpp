@@ -134,6 +134,8 @@ World::World(const WorldSettings& s) : mImpl(std::make_unique<WorldImpl>()) {
   if (!(s.timeStep > 0.0)) throw std::invalid_argument(fmt::format("WorldSettings.timeStep {} must be > 0 s", s.timeStep));
   if (s.threads < 1) throw std::invalid_argument(fmt::format("WorldSettings.threads {} must be >= 1", s.threads));
   if (s.skin < 0.0) throw std::invalid_argument(fmt::format("WorldSettings.skin {} must be >= 0 m", s.skin));
+  if (s.prefetchSpheres < 0)
+    throw std::invalid_argument(fmt::format("WorldSettings.prefetchSpheres {} must be >= 0 (0 = always prefetch)", s.prefetchSpheres));
   mImpl->settings = s;
 }
 World::~World() = default;

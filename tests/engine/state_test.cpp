@@ -105,6 +105,26 @@ TEST_CASE("A bed of one material gives the same bits through the one-material pa
   CHECK(sameBits(stateWords(one), stateWords(two)));
 }
 
+TEST_CASE("The pair loop's prefetch for large beds does not change the bits", "[engine]") {
+  // WorldSettings::prefetchSpheres = 0 turns on, for this small bed, the prefetching that beds
+  // of 32768 spheres and more use: through the one-material filter (None) and the general one
+  // (Merge), on 2 threads, so that a pair range ends inside the list.
+  WorldSettings always;
+  always.prefetchSpheres = 0;
+  for (const MultiContact mode : {MultiContact::None, MultiContact::Merge}) {
+    World plain = makeBed(2, false, mode);
+    World fetched = makeBed(2, false, mode, always);
+    REQUIRE(plain.advance(0.03));
+    REQUIRE(fetched.advance(0.03));
+    REQUIRE(plain.activeContactCount() > 100);
+    INFO("mode = " << static_cast<int>(mode));
+    CHECK(sameBits(stateWords(plain), stateWords(fetched)));
+  }
+  WorldSettings bad;
+  bad.prefetchSpheres = -1;
+  CHECK_THROWS_WITH(World(bad), Catch::Contains("prefetchSpheres -1 must be >= 0"));
+}
+
 TEST_CASE("Merged multi-contacts are deterministic across thread counts and restart to the same bits", "[engine]") {
   std::vector<double> ref;
   for (int threads : {2, 1}) {

@@ -122,8 +122,9 @@ World bondedPair(double v, double w);
 // ---- determinism and checkpoints ----------------------------------------------------------------
 
 /// A small settling bed: 343 spheres and 20 two-sphere clumps in a box, gravity, friction, rolling,
-/// dt = 1e-5 s, with `threads` OpenMP threads, contact recording and a multi-contact mode.
-World makeBed(int threads, bool record = false, MultiContact mode = MultiContact::None);
+/// dt = 1e-5 s, with `threads` OpenMP threads, contact recording and a multi-contact mode, over
+/// the other fields of `base`.
+World makeBed(int threads, bool record = false, MultiContact mode = MultiContact::None, const WorldSettings& base = {});
 
 /// Position, velocity, angular velocity and orientation of every body, in body order.
 std::vector<double> stateWords(const World& w);
