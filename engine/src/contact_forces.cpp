@@ -321,16 +321,16 @@ struct PairRangeSettings {
   bool merge = false;     ///< MultiContact::Merge: merged body pairs are computed elsewhere
 };
 
+/// How many pairs ahead pairRangeT prefetches (8 and 16 measured the same at 200k spheres).
+constexpr std::size_t cPrefetchPairs = 8;
+
 /// Pairs [k0, k1) of the pair list: calls sink(i, j, force on i, torque on i, torque on j) for
 /// every active contact, in pair order, and writes its event into ev[k - k0] (if ev). Touching
 /// pairs of a batchable law go through the batch kernel, the others through spherePair(); a
 /// pending batch is flushed before a scalar pair so that the order holds. Returns the number of
 /// active contacts.
 /// OneLaw: a single material whose pairs the batch takes (q = 0 for every pair, no material loads).
-/// How many pairs ahead the loop prefetches (8 and 16 measured the same; 8 is a little more
-/// than one batch of lanes).
-constexpr std::size_t cPrefetchPairs = 8;
-
+/// Prefetch: the partner's data are prefetched cPrefetchPairs ahead (WorldSettings::prefetchSpheres).
 template <bool OneLaw, bool Prefetch, class Sink>
 std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
   if (k0 >= k1) return 0;  // no pairs: the columns below may be empty (data() of an empty vector is null)
@@ -419,8 +419,8 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
       if constexpr (Prefetch) {
         // The data that miss the cache in a large bed: the partner's motion record (the kernel's
         // gather), its force and torque (the scatter) and the spring. The partner of a pair
-        // between layers lies a layer of spheres away; the hardware prefetchers do not follow
-        // these sparse streams far enough ahead. The partner's position is not prefetched: it
+        // between layers lies a layer of spheres away; the hardware prefetchers apparently do not
+        // run far enough ahead on these sparse streams. The partner's position is not prefetched: it
         // is read at once, and prefetching it too measured slower.
         if (k + cPrefetchPairs < k1) {
           const auto jp = static_cast<std::size_t>(second[k + cPrefetchPairs]);
