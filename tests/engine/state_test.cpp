@@ -108,7 +108,9 @@ TEST_CASE("A bed of one material gives the same bits through the one-material pa
 TEST_CASE("The pair loop's prefetch for large beds does not change the bits", "[engine]") {
   // WorldSettings::prefetchSpheres = 0 turns on, for this small bed, the prefetching that beds
   // of 32768 spheres and more use: through the one-material filter (None) and the general one
-  // (Merge), on 2 threads, so that a pair range ends inside the list.
+  // (Merge), on 2 threads, so that a pair range ends inside the list. The prefetch hints alone
+  // cannot change a result; what this guards is the Prefetch instantiations of the pair loop,
+  // which no other test runs, against anything else placed under their `if constexpr`.
   WorldSettings always;
   always.prefetchSpheres = 0;
   for (const MultiContact mode : {MultiContact::None, MultiContact::Merge}) {
