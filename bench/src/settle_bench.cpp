@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include <regex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "dem/world.hpp"
@@ -274,6 +276,34 @@ std::string spread(const std::vector<double>& v) {
   return fmt::format("median {:.2f}, range {:.2f}-{:.2f}", median(v), *lo, *hi);
 }
 
+/// Round trip of one cache line between two threads (ns, median of 5 runs of 20 000 bounces).
+/// The two cores of a VM may share a last-level cache (about 90 ns here) or sit on different dies
+/// (about 350 ns); the second makes every line that the two threads share cost several times
+/// more, so the two-thread scaling depends on where the host put the cores.
+double coreRoundTripNs() {
+  constexpr long cBounces = 20000;
+  std::vector<double> runs;
+  for (int run = 0; run < 5; ++run) {
+    alignas(64) std::atomic<long> flag{0};
+    std::thread other([&flag] {
+      for (long i = 0; i < cBounces; ++i) {
+        while (flag.load(std::memory_order_acquire) != 2 * i + 1) {
+        }
+        flag.store(2 * i + 2, std::memory_order_release);
+      }
+    });
+    const auto t0 = Clock::now();
+    for (long i = 0; i < cBounces; ++i) {
+      flag.store(2 * i + 1, std::memory_order_release);
+      while (flag.load(std::memory_order_acquire) != 2 * i + 2) {
+      }
+    }
+    runs.push_back(std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / cBounces);
+    other.join();
+  }
+  return median(runs);
+}
+
 }  // namespace
 
 int runSettleBench(const SettleBenchOptions& o) {
@@ -283,7 +313,14 @@ int runSettleBench(const SettleBenchOptions& o) {
     std::vector<double> oursNs, peerNs, ratios;
     for (int round = 0; round < o.repeats; ++round) {
       if (o.repeats > 1) std::cout << fmt::format("round {} of {}\n", round + 1, o.repeats);
+      // The host may move the cores during the run: the probe runs before and after.
+      const bool probe = o.threads > 1 && std::thread::hardware_concurrency() > 1;
+      const double tripBefore = probe ? coreRoundTripNs() : 0.0;
       const SettleBenchResult r = measureSettle(o, std::cout);
+      if (probe)
+        std::cout << fmt::format("cores: one cache line bounced between two threads takes {:.0f} ns per round trip before the run, "
+                                 "{:.0f} ns after (about 90 ns within one last-level cache, 350 ns across dies)\n",
+                                 tripBefore, coreRoundTripNs());
       std::cout << fmt::format("ours:  N = {} bodies ({} spheres), settled bed {:.3e} particle-steps/s ({:.1f} ns/particle-step), "
                                "flowing (settling) {:.3e} particle-steps/s, {} contacts, {} bonds ({} broken), {:.0f} B/particle, {} rebuilds in timed blocks\n",
                                r.particles, r.spheres, r.settledRate, 1e9 / r.settledRate, r.settleRate, r.contacts, r.bonds, r.brokenBonds,
