@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <emmintrin.h>
+
 #include "models/rolling_cdt.hpp"
 #include "simd8.hpp"
 
@@ -115,9 +117,10 @@ constexpr int cRowStride = cLoneChunk + 8;
 /// Returns whether every lone sphere's new position is finite (the second half checks the rest).
 /// Pending: the previous step's second half kick comes first (V += dt/2 (F/m + g), L += dt/2 T,
 /// with its checks; integrateFirstHalf()).
+/// Stream: the records are written with non-temporal stores (integrateFirstHalf()).
 template <bool Contiguous, bool Pending>
 [[gnu::always_inline]] inline bool firstHalfLoneT(BodyStore& b, SphereStore& s, std::size_t k0, int n, const double* lone, const Vec3& g, double dt,
-                                                  double v2max) {
+                                                  double v2max, bool stream) {
   double *X = b.position.data()->data() + 3 * k0, *V = b.velocity.data()->data() + 3 * k0;
   double* L = b.angularMomentum.data()->data() + 3 * k0;
   double* Q = b.orientation.data()->coeffs().data() + 4 * k0;  // x, y, z, w
@@ -192,8 +195,16 @@ template <bool Contiguous, bool Pending>
     V8 r[8], c[8];
     for (int k = 0; k < 8; ++k) r[k] = *reinterpret_cast<const V8*>(&mo[k][m]);
     simd::transpose8(r, c);  // c[k]: the record of sphere m + k
-    for (int k = 0; k < 8; ++k) *reinterpret_cast<V8*>(record(m + k)) = c[k];
+    if (stream) {
+      // SSE2's streaming store, in every clone (SphereMotion is 64-byte aligned: each record
+      // fills one line of the write-combining buffer).
+      for (int k = 0; k < 8; ++k)
+        for (int q = 0; q < 8; q += 2) _mm_stream_pd(record(m + k) + q, _mm_set_pd(c[k][q + 1], c[k][q]));
+    } else {
+      for (int k = 0; k < 8; ++k) *reinterpret_cast<V8*>(record(m + k)) = c[k];
+    }
   }
+  if (stream) _mm_sfence();  // the streamed records are visible before anything reads them
   for (; m < n; ++m)
     for (int k = 0; k < 8; ++k) record(m)[k] = mo[k][m];
   return bad == 0.0;
@@ -203,13 +214,13 @@ template <bool Contiguous, bool Pending>
 [[gnu::target_clones("avx512f", "avx2", "default")]]
 #endif
 bool firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool contiguous, bool pending, const double* lone, const Vec3& g, double dt,
-                   double v2max) {
+                   double v2max, bool stream) {
   if (pending) {
-    if (contiguous) return firstHalfLoneT<true, true>(b, s, k0, n, lone, g, dt, v2max);
-    return firstHalfLoneT<false, true>(b, s, k0, n, lone, g, dt, v2max);
+    if (contiguous) return firstHalfLoneT<true, true>(b, s, k0, n, lone, g, dt, v2max, stream);
+    return firstHalfLoneT<false, true>(b, s, k0, n, lone, g, dt, v2max, stream);
   }
-  if (contiguous) return firstHalfLoneT<true, false>(b, s, k0, n, lone, g, dt, v2max);
-  return firstHalfLoneT<false, false>(b, s, k0, n, lone, g, dt, v2max);
+  if (contiguous) return firstHalfLoneT<true, false>(b, s, k0, n, lone, g, dt, v2max, stream);
+  return firstHalfLoneT<false, false>(b, s, k0, n, lone, g, dt, v2max, stream);
 }
 
 /// SI: the chunk's moments in the sphere column (a contiguous chunk), else null.
@@ -281,12 +292,12 @@ bool forChunks(const BodyStore& b, const SphereStore& s, int threads, F&& f) {
 
 }  // namespace
 
-bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, bool pendingKick, double maxSpeed) {
+bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, bool pendingKick, double maxSpeed, bool streamRecords) {
   const double h = 0.5 * dt;
   const double v2max = maxSpeed * maxSpeed;
   return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
     const bool contiguous = isContiguous(b, k0, m, kept);
-    bool ok = firstHalfLone(b, s, k0, m, contiguous, pendingKick, lone, g, dt, v2max);
+    bool ok = firstHalfLone(b, s, k0, m, contiguous, pendingKick, lone, g, dt, v2max, streamRecords);
     putBack(b, s, kept);
     for (const Kept& o : kept) {
       const std::size_t k = o.body;

@@ -11,8 +11,11 @@ namespace dem {
 /// pendingKick: the previous step's integrateSecondHalf() was not called; its kick (without
 /// omega, which this half sets again) and its checks come first, in the same pass, to the same
 /// bits: one pass over the bodies instead of two (World::advance).
+/// streamRecords: a bed larger than the cache (WorldSettings::prefetchSpheres): the lone spheres'
+/// motion records are written with non-temporal stores, which skip reading the old lines (the
+/// contact pass reads them back from memory anyway). The same bits either way.
 bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, bool pendingKick = false,
-                        double maxSpeed = 0.0);
+                        double maxSpeed = 0.0, bool streamRecords = false);
 /// Second half kick: V += dt/2 (F/m + g); L += dt/2 T; omega from L. Returns false if any
 /// moving body has a non-finite velocity or angular momentum or a speed above maxSpeed (m/s).
 bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, double maxSpeed);

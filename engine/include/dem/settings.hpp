@@ -52,9 +52,10 @@ struct WorldSettings {
   bool airDrag = false;              ///< quadratic air drag F = -1/2 rho Cd A |v| v on every moving body (air_drag.cpp)
   double airDensity = 1.204;         ///< air density rho (unit: kg/m^3; 20 C, 1 atm)
   double airDragCd = 0.47;           ///< drag coefficient Cd (dimensionless; 0.47 = a sphere at Re 1e3-1e5)
-  /// Beds of at least this many spheres prefetch the partner sphere's data in the pair loop
-  /// (their columns outgrow the last-level cache; README, Speed). A tuning knob only: the
-  /// results are the same bits either way. 0 = always.
+  /// Beds of at least this many spheres prefetch the partner sphere's data in the pair loop and
+  /// write the spheres' motion records past the cache in the integration (their columns outgrow
+  /// the last-level cache; README, Speed). A tuning knob only: the results are the same bits
+  /// either way. 0 = always.
   std::int64_t prefetchSpheres = 32768;
 };
 
