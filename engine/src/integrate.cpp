@@ -10,7 +10,9 @@
 #include <cstdint>
 #include <vector>
 
+#if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
 
 #include "models/rolling_cdt.hpp"
 #include "simd8.hpp"
@@ -195,16 +197,22 @@ template <bool Contiguous, bool Pending>
     V8 r[8], c[8];
     for (int k = 0; k < 8; ++k) r[k] = *reinterpret_cast<const V8*>(&mo[k][m]);
     simd::transpose8(r, c);  // c[k]: the record of sphere m + k
+#if defined(__SSE2__)
     if (stream) {
       // SSE2's streaming store, in every clone (SphereMotion is 64-byte aligned: each record
       // fills one line of the write-combining buffer).
       for (int k = 0; k < 8; ++k)
         for (int q = 0; q < 8; q += 2) _mm_stream_pd(record(m + k) + q, _mm_set_pd(c[k][q + 1], c[k][q]));
-    } else {
-      for (int k = 0; k < 8; ++k) *reinterpret_cast<V8*>(record(m + k)) = c[k];
+      continue;
     }
+#endif
+    for (int k = 0; k < 8; ++k) *reinterpret_cast<V8*>(record(m + k)) = c[k];
   }
+#if defined(__SSE2__)
   if (stream) _mm_sfence();  // the streamed records are visible before anything reads them
+#else
+  (void)stream;  // plain stores only
+#endif
   for (; m < n; ++m)
     for (int k = 0; k < 8; ++k) record(m)[k] = mo[k][m];
   return bad == 0.0;
