@@ -491,7 +491,7 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
   // WorldSettings::prefetchSpheres: large beds, whose columns no longer fit the last-level cache.
   // Measured on the settle benchmark (README, Speed): faster at 200k spheres, a little slower at
   // 10k, where the data are in the cache anyway.
-  if (static_cast<std::int64_t>(w.spheres.size()) >= w.settings.prefetchSpheres)
+  if (w.largeBed())
     return oneLaw ? pairRangeT<true, true>(w, rs, k0, k1, sink, ev) : pairRangeT<false, true>(w, rs, k0, k1, sink, ev);
   return oneLaw ? pairRangeT<true, false>(w, rs, k0, k1, sink, ev) : pairRangeT<false, false>(w, rs, k0, k1, sink, ev);
 }

@@ -585,8 +585,7 @@ std::expected<void, StepError> World::stepOnce(bool deferKick) {
 
   auto t0 = Clock::now();
   const bool pending = std::exchange(w.kickPending, false);
-  const bool placed = integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, pending, w.settings.runawaySpeed,
-                                         static_cast<std::int64_t>(w.spheres.size()) >= w.settings.prefetchSpheres);
+  const bool placed = integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, pending, w.settings.runawaySpeed, w.largeBed());
   moveKinematicBodies(w, w.time + dt);
   updateWalls(w, w.time + dt, dt);
   w.times.integrate += since(t0);

@@ -86,6 +86,9 @@ struct WorldImpl {
   /// Every sphere is live and body k is the lone sphere k: the body force and torque columns are
   /// the sphere columns, so accumulateBodyForces swaps them instead of copying (set with the live sets).
   bool swapForces = false;
+  /// A bed of at least WorldSettings::prefetchSpheres spheres, whose columns outgrow the cache:
+  /// the pair loop prefetches, the first half streams the motion records (the same bits).
+  bool largeBed() const { return static_cast<std::int64_t>(spheres.size()) >= settings.prefetchSpheres; }
   bool liveValid = false;  ///< false after a rebuild, a restart or a change of the particle set
   bool needRebuild = true;
   bool kickPending = false;  ///< the last step left its second half kick to the next (World::steps)
