@@ -33,22 +33,6 @@ void HertzParamColumns::build(const std::vector<PairParams>& params) {
 
 namespace {
 
-/// row[k][l] = field k of the motion record of sphere idx[l], for lanes [0, n): eight records are
-/// loaded whole and transposed into eight field rows (the lane loop's own gathers would load
-/// every field of every lane on its own, and GCC builds those from scalar loads and inserts).
-[[gnu::always_inline]] inline void loadMotionRows(const SphereMotion* motion, const std::int32_t* idx, int n, double (*row)[HertzBatch::cLanes]) {
-  const double* M = motion->velocity.data();  // 8 doubles per record, 64-byte aligned
-  int l = 0;
-  for (; l + 8 <= n; l += 8) {
-    simd::V8 r[8], c[8];
-    for (int k = 0; k < 8; ++k) r[k] = *reinterpret_cast<const simd::V8*>(M + 8 * static_cast<std::ptrdiff_t>(idx[l + k]));
-    simd::transpose8(r, c);
-    for (int k = 0; k < 8; ++k) *reinterpret_cast<simd::V8*>(&row[k][l]) = c[k];
-  }
-  for (; l < n; ++l)
-    for (int k = 0; k < 8; ++k) row[k][l] = M[8 * static_cast<std::ptrdiff_t>(idx[l]) + k];
-}
-
 /// The lane loop. Uniform: every lane has the parameters of lane 0 (one material pair, the common
 /// case), so they are loaded once instead of gathered per lane. Lone: every sphere is a lone sphere
 /// (comOffset = 0), so the lever arms need no comOffset loads (0 + x is x: the same bits).
@@ -66,8 +50,8 @@ template <bool Uniform, bool Lone, bool Wall>
   // The motion records of the lanes' spheres i and j, one row per field: v at 0, omega at 3,
   // |omega| at 6, 1/|omega| at 7.
   alignas(64) double mi[8][HertzBatch::cLanes], mj[8][HertzBatch::cLanes];
-  loadMotionRows(d.motion, b.i, n, mi);
-  if constexpr (!Wall) loadMotionRows(d.motion, b.j, n, mj);
+  simd::loadRecordRows(d.motion->velocity.data(), b.i, n, mi);
+  if constexpr (!Wall) simd::loadRecordRows(d.motion->velocity.data(), b.j, n, mj);
   const double* O = d.comOffset;
   const double* S = d.spring;
   const int ss = d.springStride;

@@ -4,6 +4,9 @@
 /// AVX2 or four SSE2 ones, whichever target_clones clone compiles the caller. The transpose only
 /// moves data, so the bits do not depend on the clone.
 
+#include <cstddef>
+#include <cstdint>
+
 namespace dem::simd {
 
 using V8 = double __attribute__((vector_size(64)));
@@ -29,6 +32,23 @@ using M8 = long long __attribute__((vector_size(64)));
     out[cColumn[k][0]] = __builtin_shuffle(u[k], u[k + 4], M8{0, 1, 2, 3, 8, 9, 10, 11});
     out[cColumn[k][1]] = __builtin_shuffle(u[k], u[k + 4], M8{4, 5, 6, 7, 12, 13, 14, 15});
   }
+}
+
+/// row[k][l] = field k of record idx[l], for lanes [0, n) (n <= Lanes), the records being eight
+/// doubles each, 64-byte aligned (models::SphereMotion): eight records are loaded whole and
+/// transposed into eight field rows (a lane loop's own gathers would load every field of every
+/// lane on its own, and GCC builds those from scalar loads and inserts).
+template <int Lanes>
+[[gnu::always_inline]] inline void loadRecordRows(const double* records, const std::int32_t* idx, int n, double (*row)[Lanes]) {
+  int l = 0;
+  for (; l + 8 <= n; l += 8) {
+    V8 r[8], c[8];
+    for (int k = 0; k < 8; ++k) r[k] = *reinterpret_cast<const V8*>(records + 8 * static_cast<std::ptrdiff_t>(idx[l + k]));
+    transpose8(r, c);
+    for (int k = 0; k < 8; ++k) *reinterpret_cast<V8*>(&row[k][l]) = c[k];
+  }
+  for (; l < n; ++l)
+    for (int k = 0; k < 8; ++k) row[k][l] = records[8 * static_cast<std::ptrdiff_t>(idx[l]) + k];
 }
 
 }  // namespace dem::simd
