@@ -10,4 +10,4 @@ target_compile_options(seedlab_engine PRIVATE -fno-math-errno)
 # where it is written (no sinking into a select arm, which would need masked gathers) and let
 # divisions be computed in both arms of a select (no FP exception flags are ever read). No FMA
 # contraction, so that every clone computes the same bits.
-set_source_files_properties(src/hertz_batch.cpp src/integrate.cpp PROPERTIES COMPILE_OPTIONS "-fno-tree-sink;-fno-trapping-math;-ffp-contract=off")
+set_source_files_properties(src/hertz_batch.cpp src/bond_batch.cpp src/integrate.cpp PROPERTIES COMPILE_OPTIONS "-fno-tree-sink;-fno-trapping-math;-ffp-contract=off")

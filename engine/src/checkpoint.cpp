@@ -11,7 +11,7 @@
 namespace dem {
 namespace {
 
-constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '4'};  // last byte: format version
+constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '5'};  // last byte: format version
 
 struct Writer {
   std::ofstream out;
@@ -48,7 +48,8 @@ void fields(IO& io, W& w, SS& s, BS& b) {
   io.vec(w.wallPairs.sphere); io.vec(w.wallPairs.wall); io.vec(w.wallPairs.rowStart); io.vec(w.wallHistory);
   io.vec(w.wallForces.force); io.vec(w.wallForces.torque); io.vec(w.wallForces.wallTorque);
   io.vec(w.positionAtBuild);
-  io.vec(w.bonds); io.vec(w.bondFormed); io.pod(w.brokenBonds);
+  w.bonds.forEachColumn([&](auto& c) { io.vec(c); });
+  io.vec(w.bondFormed); io.pod(w.brokenBonds);
   io.vec(w.merged);
 }
 

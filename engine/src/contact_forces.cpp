@@ -752,7 +752,7 @@ void updateLiveSets(WorldImpl& w) {
   for (std::size_t k = 0; k < w.pairs.size(); ++k)
     live[static_cast<std::size_t>(w.pairs.first[k])] = live[static_cast<std::size_t>(w.pairs.second[k])] = 1;
   for (SphereIndex k : w.wallPairs.sphere) live[static_cast<std::size_t>(k)] = 1;
-  for (const Bond& bd : w.bonds) live[static_cast<std::size_t>(bd.i)] = live[static_cast<std::size_t>(bd.j)] = 1;
+  for (std::size_t k = 0; k < w.bonds.size(); ++k) live[static_cast<std::size_t>(w.bonds.i[k])] = live[static_cast<std::size_t>(w.bonds.j[k])] = 1;
 
   w.liveSpheres.clear();
   w.movingSpheres.clear();

@@ -57,7 +57,9 @@ struct WorldImpl {
 
   std::vector<std::optional<BondParams>> bondTable;  ///< [a * count + b], a <= b
   std::vector<std::uint8_t> bondFormed;             ///< bonds of the pair were formed
-  std::vector<Bond> bonds;
+  BondStore bonds;
+  std::vector<double> bondParams;  ///< scratch of computeBondForces: the bond table as parameter columns
+  std::vector<models::BondBatch> bondLoads;  ///< scratch of computeBondForces on several threads: each batch's loads
   std::size_t brokenBonds = 0;
 
   SphereStore spheres;
