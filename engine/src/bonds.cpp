@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "broad_phase.hpp"
 #include "world_impl.hpp"
@@ -70,36 +71,39 @@ models::BondColumns BondStore::columns() {
 
 namespace {
 
-/// Adds the loads of bonds [k0, k0 + n) (their batch's results o) to their spheres, in bond order;
-/// counts the bonds that failed.
-void addLoads(WorldImpl& w, std::size_t k0, int n, const models::BondBatch& o) {
-  SphereStore& s = w.spheres;
-  for (int l = 0; l < n; ++l) {
-    if (o.status[l] != 0.0) {
-      if (o.status[l] == 1.0) ++w.brokenBonds;
-      continue;
-    }
-    const auto i = static_cast<std::size_t>(w.bonds.i[k0 + static_cast<std::size_t>(l)]);
-    const auto j = static_cast<std::size_t>(w.bonds.j[k0 + static_cast<std::size_t>(l)]);
-    const Vec3 f(o.fx[l], o.fy[l], o.fz[l]);
-    s.force[i] += f;
-    s.torque[i] += Vec3(o.tix[l], o.tiy[l], o.tiz[l]);
-    s.force[j] -= f;
-    s.torque[j] += Vec3(o.tjx[l], o.tjy[l], o.tjz[l]);
+/// WorldImpl::bondOwner for `ranges` contiguous ranges of bond batches (as computeBondForces cuts
+/// them): the range that holds every bond of a sphere, -1 for a boundary sphere (bonds in two
+/// ranges), -2 for a sphere without bonds. Kept until the bonds or the ranges change.
+void updateBondOwners(WorldImpl& w, int ranges, std::int64_t batches) {
+  const std::size_t nb = w.bonds.size(), ns = w.spheres.size();
+  if (w.bondOwnerRanges == ranges && w.bondOwnerBonds == nb && w.bondOwner.size() == ns) return;
+  w.bondOwner.assign(ns, -2);
+  constexpr std::size_t cLanes = models::BondBatch::cLanes;
+  for (int t = 0; t < ranges; ++t) {
+    const std::size_t k0 = static_cast<std::size_t>(batches * t / ranges) * cLanes;
+    const std::size_t k1 = std::min(nb, static_cast<std::size_t>(batches * (t + 1) / ranges) * cLanes);
+    for (std::size_t k = k0; k < k1; ++k)
+      for (const std::int32_t si : {w.bonds.i[k], w.bonds.j[k]}) {
+        std::int16_t& o = w.bondOwner[static_cast<std::size_t>(si)];
+        o = o == -2 ? static_cast<std::int16_t>(t) : (o == t ? o : std::int16_t{-1});
+      }
   }
+  w.bondOwnerRanges = ranges;
+  w.bondOwnerBonds = nb;
 }
 
 }  // namespace
 
 void computeBondForces(WorldImpl& w) {
   // Each bond's update depends only on its own state, so the bonds are updated in batches of
-  // BondBatch::cLanes, spread over the threads. Their loads are added to the spheres in bond order
-  // (serially), so the sums are the same for any thread count; one thread adds each batch's loads
-  // at once, several keep every batch's (WorldImpl::bondLoads) until all are done.
+  // BondBatch::cLanes, the batches cut into one contiguous range per thread. As in the contact
+  // pass, a range adds its loads in bond order straight onto the spheres all of whose bonds it
+  // holds (WorldImpl::bondOwner) and holds back those for boundary spheres, which are added after,
+  // range by range. Every sphere thus sums its bonds in bond order, for any thread count.
   constexpr int cLanes = models::BondBatch::cLanes;
   const std::size_t nb = w.bonds.size();
   if (nb == 0) return;  // (and the columns below may be empty: data() of an empty vector is null)
-  const SphereStore& s = w.spheres;
+  SphereStore& s = w.spheres;
   const std::size_t nq = w.bondTable.size();
   w.bondParams.assign(4 * nq, 0.0);
   for (std::size_t q = 0; q < nq; ++q)
@@ -116,23 +120,59 @@ void computeBondForces(WorldImpl& w) {
   const models::BondColumns c = w.bonds.columns();
   const double dt = w.settings.timeStep;
   const auto batches = static_cast<std::int64_t>((nb + cLanes - 1) / cLanes);
-  auto count = [&](std::int64_t b) { return static_cast<int>(std::min<std::size_t>(cLanes, nb - static_cast<std::size_t>(b) * cLanes)); };
+  constexpr std::size_t cMinThreadedBonds = 2048;  // below this, one range (no fork)
   const int nt = std::max(1, w.settings.threads);
-  constexpr std::size_t cMinThreadedBonds = 2048;  // below this, one thread (no scratch, no fork)
-  if (nt == 1 || nb <= cMinThreadedBonds) {
-    models::BondBatch out;
-    for (std::int64_t b = 0; b < batches; ++b) {
+  const int ranges = nt > 1 && nb > cMinThreadedBonds ? nt : 1;
+  if (ranges > 1) updateBondOwners(w, ranges, batches);
+  const std::int16_t* owner = ranges > 1 ? w.bondOwner.data() : nullptr;
+  w.bondHeld.resize(static_cast<std::size_t>(ranges));
+  double* const F = s.force.data()->data();
+  double* const T = s.torque.data()->data();
+  const std::int32_t *BI = w.bonds.i.data(), *BJ = w.bonds.j.data();
+  // Range t of the batches; returns how many bonds failed in it. Split: several ranges (owner set).
+  auto range = [&, F, T, BI, BJ, owner](int t, auto split) {
+    std::vector<Contribution>& held = w.bondHeld[static_cast<std::size_t>(t)];
+    held.clear();
+    auto add = [&](std::size_t si, double fx, double fy, double fz, double tx, double ty, double tz) {
+      if (!decltype(split)::value || owner[si] == t) {
+        F[3 * si] += fx, F[3 * si + 1] += fy, F[3 * si + 2] += fz;
+        T[3 * si] += tx, T[3 * si + 1] += ty, T[3 * si + 2] += tz;
+      } else {
+        held.push_back({static_cast<std::int32_t>(si), Vec3(fx, fy, fz), Vec3(tx, ty, tz)});
+      }
+    };
+    std::size_t failed = 0;
+    models::BondBatch o;
+    for (std::int64_t b = batches * t / ranges; b < batches * (t + 1) / ranges; ++b) {
       const auto k0 = static_cast<std::size_t>(b) * cLanes;
-      models::updateBondBatch(c, k0, count(b), d, dt, out);
-      addLoads(w, k0, count(b), out);
+      const int n = static_cast<int>(std::min<std::size_t>(cLanes, nb - k0));
+      models::updateBondBatch(c, k0, n, d, dt, o);
+      for (int l = 0; l < n; ++l) {
+        if (o.status[l] != 0.0) {
+          failed += o.status[l] == 1.0 ? 1 : 0;
+          continue;
+        }
+        const std::size_t k = k0 + static_cast<std::size_t>(l);
+        // F_j -= f is F_j + (-f): the same bits.
+        add(static_cast<std::size_t>(BI[k]), o.fx[l], o.fy[l], o.fz[l], o.tix[l], o.tiy[l], o.tiz[l]);
+        add(static_cast<std::size_t>(BJ[k]), -o.fx[l], -o.fy[l], -o.fz[l], o.tjx[l], o.tjy[l], o.tjz[l]);
+      }
     }
-    return;
+    return failed;
+  };
+  std::size_t broken = 0;
+  if (ranges == 1) {
+    broken = range(0, std::false_type{});
+  } else {
+#pragma omp parallel for schedule(static, 1) num_threads(ranges) reduction(+ : broken)
+    for (int t = 0; t < ranges; ++t) broken += range(t, std::true_type{});
   }
-  w.bondLoads.resize(static_cast<std::size_t>(batches));
-#pragma omp parallel for schedule(static) num_threads(nt)
-  for (std::int64_t b = 0; b < batches; ++b)
-    models::updateBondBatch(c, static_cast<std::size_t>(b) * cLanes, count(b), d, dt, w.bondLoads[static_cast<std::size_t>(b)]);
-  for (std::int64_t b = 0; b < batches; ++b) addLoads(w, static_cast<std::size_t>(b) * cLanes, count(b), w.bondLoads[static_cast<std::size_t>(b)]);
+  for (const auto& h : w.bondHeld)
+    for (const Contribution& q : h) {
+      s.force[static_cast<std::size_t>(q.sphere)] += q.force;
+      s.torque[static_cast<std::size_t>(q.sphere)] += q.torque;
+    }
+  w.brokenBonds += broken;
 }
 
 }  // namespace dem

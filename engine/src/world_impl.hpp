@@ -59,7 +59,12 @@ struct WorldImpl {
   std::vector<std::uint8_t> bondFormed;             ///< bonds of the pair were formed
   BondStore bonds;
   std::vector<double> bondParams;  ///< scratch of computeBondForces: the bond table as parameter columns
-  std::vector<models::BondBatch> bondLoads;  ///< scratch of computeBondForces on several threads: each batch's loads
+  /// computeBondForces on several threads: the range of bond batches that holds every bond of a
+  /// sphere (-1: a boundary sphere, -2: no bonds), for bondOwnerRanges ranges of bondOwnerBonds bonds.
+  std::vector<std::int16_t> bondOwner;
+  int bondOwnerRanges = 0;
+  std::size_t bondOwnerBonds = 0;
+  std::vector<std::vector<Contribution>> bondHeld;  ///< per range: the loads for boundary spheres
   std::size_t brokenBonds = 0;
 
   SphereStore spheres;
