@@ -1,6 +1,6 @@
-// Bonds are updated in vectorised batches over the threads (models/bond_batch.hpp), and their
-// loads added to the spheres serially in bond order after the contact gather: the sums stay
-// identical for any thread count. Formation
+// Bonds are updated in vectorised batches over the threads (models/bond_batch.hpp), after the
+// contact gather; every sphere adds its bonds' loads in bond order, so the sums stay identical
+// for any thread count. Formation
 // uses a one-off neighbour search with the enlarged bonding radius (contactRadiusScale).
 #include "bonds.hpp"
 

@@ -43,7 +43,7 @@ struct BondStore {
 /// Forms the bonds of every material pair whose formation time has come (once per pair).
 void formBonds(WorldImpl& w);
 /// Updates all intact bonds (batched, over the threads) and adds their forces and torques to the
-/// spheres (serially, in bond order).
+/// spheres, each sphere's in bond order.
 void computeBondForces(WorldImpl& w);
 
 }  // namespace dem

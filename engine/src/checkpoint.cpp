@@ -107,10 +107,13 @@ std::expected<void, std::string> World::loadCheckpoint(const std::string& path) 
     io.pod(wall.state.velocity); io.pod(wall.state.angularVelocity); io.pod(wall.load.force); io.pod(wall.load.torque);
   }
   const std::size_t np = w.pairs.first.size();
+  bool bondsAligned = true;
+  w.bonds.forEachColumn([&](const auto& c) { bondsAligned = bondsAligned && c.size() == w.bonds.size(); });
   const bool aligned = w.pairs.second.size() == np && w.history.xi.size() == np && w.history.state.size() == np &&
-                       (w.history.rolling.empty() || w.history.rolling.size() == np);
+                       (w.history.rolling.empty() || w.history.rolling.size() == np) && bondsAligned;
   if (!io.ok || !aligned) return std::unexpected("loadCheckpoint: '" + path + "' is truncated or corrupt");
   w.pairs.buildIndex(w.spheres.size());
+  w.bondOwnerRanges = 0;  // the bonds' owners are recomputed for the loaded bonds
   w.liveValid = false;
   w.oldPairs = PairList{};
   w.oldHistory.release();
