@@ -1,6 +1,8 @@
 // Parallel bonds in the engine (physics.md 3): break in tension at sigma_c and in shear (twist)
 // at tau_c, bracketed at 0.99 and 1.01 of the critical speed (verify cases bond_tension and
-// bond_shear bracket at 0.99 and 1.02 and check the peak stress).
+// bond_shear bracket at 0.99 and 1.02 and check the peak stress). A bonded block that breaks
+// in part gives the same bits on 1 and 2 threads (the batched, threaded bond update) and after a
+// restart.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -91,7 +93,7 @@ TEST_CASE("A bonded block gives the same bits on 1 and 2 threads through the bat
     if (ref.empty()) {
       ref = bits;
       broken = w.brokenBondCount();
-      // Part of the bonds broke on impact, part held.
+      // Part of the bonds broke, part held.
       CHECK(broken > 10);
       CHECK(broken < w.bondCount() / 2);
     }
