@@ -81,14 +81,22 @@ constexpr int cLoneChunk = 256;
 /// back.
 struct Kept {
   std::size_t body = 0;
-  Vec3 x, v, l, w;
-  Quat q;
-  Vec3 sx;  // its first sphere
+  Vec3 x = Vec3::Zero(), v = Vec3::Zero(), l = Vec3::Zero(), w = Vec3::Zero();
+  Quat q = Quat::Identity();
+  Vec3 sx = Vec3::Zero();  // its first sphere
   models::SphereMotion sm;
 };
 
-/// Bodies [k0, k0 + n): lone[m] = 1 for the lone moving spheres; the others are kept.
-void keepOthers(const BodyStore& b, const SphereStore& s, std::size_t k0, int n, double* lone, std::vector<Kept>& kept) {
+/// Bodies [k0, k0 + n): lone[m] = 1 for the lone moving spheres; the others are kept. Returns
+/// false, with lone and kept untouched, for a chunk without lone moving spheres: the chunk kernels
+/// then do not run, and nothing needs keeping (a frozen bed's bodies, a chunk of clumps).
+bool keepOthers(const BodyStore& b, const SphereStore& s, std::size_t k0, int n, double* lone, std::vector<Kept>& kept) {
+  bool any = false;
+  for (int m = 0; m < n && !any; ++m) {
+    const std::size_t k = k0 + static_cast<std::size_t>(m);
+    any = !b.fixed[k] && b.simple[k];
+  }
+  if (!any) return false;
   kept.clear();
   for (int m = 0; m < n; ++m) {
     const std::size_t k = k0 + static_cast<std::size_t>(m);
@@ -97,6 +105,19 @@ void keepOthers(const BodyStore& b, const SphereStore& s, std::size_t k0, int n,
     if (isLone) continue;
     const auto f = static_cast<std::size_t>(b.firstSphere[k]);
     kept.push_back({k, b.position[k], b.velocity[k], b.angularMomentum[k], b.angularVelocity[k], b.orientation[k], s.position[f], s.motion[f]});
+  }
+  return true;
+}
+
+/// The moving bodies of [k0, k0 + n) that are not lone spheres (a chunk the kernels skip).
+void listOthers(const BodyStore& b, std::size_t k0, int n, std::vector<Kept>& kept) {
+  kept.clear();
+  for (int m = 0; m < n; ++m) {
+    const std::size_t k = k0 + static_cast<std::size_t>(m);
+    if (b.fixed[k]) continue;
+    Kept o;
+    o.body = k;  // no saved state: nothing overwrites it
+    kept.push_back(o);
   }
 }
 
@@ -280,7 +301,8 @@ bool kickedStateOk(const BodyStore& b, std::size_t k, double v2max) {
 }
 
 /// Runs f(k0, m, lone, kept) for every chunk of bodies [k0, k0 + m), the chunks spread over the
-/// threads; lone and kept as keepOthers() leaves them. Returns whether every call returned true.
+/// threads; lone and kept as keepOthers() leaves them, or lone null and kept the moving bodies
+/// (listOthers()) for a chunk without lone moving spheres. Returns whether every call returned true.
 template <class F>
 bool forChunks(const BodyStore& b, const SphereStore& s, int threads, F&& f) {
   const std::size_t n = b.size();
@@ -292,8 +314,9 @@ bool forChunks(const BodyStore& b, const SphereStore& s, int threads, F&& f) {
     const int m = static_cast<int>(std::min<std::size_t>(cLoneChunk, n - k0));
     alignas(64) double lone[cLoneChunk];
     thread_local std::vector<Kept> kept;
-    keepOthers(b, s, k0, m, lone, kept);
-    if (!f(k0, m, lone, kept)) bad = 1;
+    const bool kernels = keepOthers(b, s, k0, m, lone, kept);
+    if (!kernels) listOthers(b, k0, m, kept);
+    if (!f(k0, m, kernels ? lone : nullptr, kept)) bad = 1;
   }
   return bad == 0;
 }
@@ -304,9 +327,12 @@ bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, 
   const double h = 0.5 * dt;
   const double v2max = maxSpeed * maxSpeed;
   return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
-    const bool contiguous = isContiguous(b, k0, m, kept);
-    bool ok = firstHalfLone(b, s, k0, m, contiguous, pendingKick, lone, g, dt, v2max, streamRecords);
-    putBack(b, s, kept);
+    bool ok = true;
+    if (lone) {
+      const bool contiguous = isContiguous(b, k0, m, kept);
+      ok = firstHalfLone(b, s, k0, m, contiguous, pendingKick, lone, g, dt, v2max, streamRecords);
+      putBack(b, s, kept);
+    }
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
       if (b.fixed[k]) continue;
@@ -330,9 +356,12 @@ bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt,
   const double h = 0.5 * dt;
   const double v2max = maxSpeed * maxSpeed;
   return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
-    const double* SI = isContiguous(b, k0, m, kept) ? s.inertia.data() + b.firstSphere[k0] : nullptr;
-    bool ok = secondHalfLone(b, SI, k0, m, lone, g, dt, v2max);
-    putBack(b, s, kept);
+    bool ok = true;
+    if (lone) {
+      const double* SI = isContiguous(b, k0, m, kept) ? s.inertia.data() + b.firstSphere[k0] : nullptr;
+      ok = secondHalfLone(b, SI, k0, m, lone, g, dt, v2max);
+      putBack(b, s, kept);
+    }
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
       if (b.fixed[k]) continue;
