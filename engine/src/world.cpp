@@ -126,8 +126,12 @@ void WorldImpl::shrink() {
       b.firstSphere, b.sphereCount);
 }
 
+// 0.4 R_min, about the peer benchmark's 0.5 mm for R = 1.35 mm. The skin changes when the lists are
+// rebuilt, not the results (a listed pair that does not touch adds nothing). Measured against
+// 0.1 R_min, with the same instrument readings to the bit: piling box (quick) 30.0 -> 18.8 s,
+// direct shear (quick) 575 -> 370 s; drop tower, tilting box and ramp unchanged.
 double WorldImpl::autoSkin() const {
-  return 0.1 * minRadius;
+  return 0.4 * minRadius;
 }
 
 World::World(const WorldSettings& s) : mImpl(std::make_unique<WorldImpl>()) {

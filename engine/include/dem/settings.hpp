@@ -36,7 +36,7 @@ enum class Integrator {
 struct WorldSettings {
   Vec3 gravity{0.0, 0.0, -9.81};     ///< (unit: m/s^2)
   double timeStep = 1e-6;            ///< (unit: s)
-  double skin = 0.0;                 ///< neighbour skin (unit: m); 0 = automatic (0.1 * min radius)
+  double skin = 0.0;                 ///< neighbour skin (unit: m); 0 = automatic (0.4 * min radius)
   int threads = 1;                   ///< OpenMP threads (>= 1); results are bit-identical for any count
   CoulombVariant coulomb = CoulombVariant::ElasticOnly;  ///< physics.md 1.3
   MultiContact multiContact = MultiContact::None;        ///< physics.md 4
