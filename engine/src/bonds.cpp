@@ -105,12 +105,6 @@ void computeBondForces(WorldImpl& w) {
   if (nb == 0) return;  // (and the columns below may be empty: data() of an empty vector is null)
   SphereStore& s = w.spheres;
   const std::size_t nq = w.bondTable.size();
-  w.bondParams.assign(4 * nq, 0.0);
-  for (std::size_t q = 0; q < nq; ++q)
-    if (const auto& p = w.bondTable[q]) {
-      w.bondParams[q] = p->normalStiffnessPerArea, w.bondParams[nq + q] = p->shearStiffnessPerArea;
-      w.bondParams[2 * nq + q] = p->criticalNormalStress, w.bondParams[3 * nq + q] = p->criticalShearStress;
-    }
   models::BondBatchData d;
   d.position = s.position.data()->data();
   d.radius = s.radius.data();
@@ -167,11 +161,7 @@ void computeBondForces(WorldImpl& w) {
 #pragma omp parallel for schedule(static, 1) num_threads(ranges) reduction(+ : broken)
     for (int t = 0; t < ranges; ++t) broken += range(t, std::true_type{});
   }
-  for (const auto& h : w.bondHeld)
-    for (const Contribution& q : h) {
-      s.force[static_cast<std::size_t>(q.sphere)] += q.force;
-      s.torque[static_cast<std::size_t>(q.sphere)] += q.torque;
-    }
+  addHeld(s, w.bondHeld);
   w.brokenBonds += broken;
 }
 

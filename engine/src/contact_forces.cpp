@@ -600,11 +600,7 @@ void computeContactForces(WorldImpl& w) {
       // The last range to finish adds the held results of every range, range by range, while the
       // other threads go on to the wall entries (which do not touch the sphere columns).
       if (rangesDone.fetch_add(1, std::memory_order_acq_rel) + 1 == ranges) {
-        for (const auto& h : w.boundary)
-          for (const Contribution& c : h) {
-            s.force[static_cast<std::size_t>(c.sphere)] += c.force;
-            s.torque[static_cast<std::size_t>(c.sphere)] += c.torque;
-          }
+        addHeld(s, w.boundary);
       }
     }
     // Sphere-wall entries. Contacts of the plain law wait in this thread's batch for the kernel;

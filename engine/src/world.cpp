@@ -113,6 +113,13 @@ void WorldImpl::rebuildTable() {
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = a; b < n; ++b)
       if (interactions[a][b] && interactions[a][b]->bond) bondTable[a * n + b] = interactions[a][b]->bond;
+  const std::size_t nq = bondTable.size();
+  bondParams.assign(4 * nq, 0.0);
+  for (std::size_t q = 0; q < nq; ++q)
+    if (const auto& p = bondTable[q]) {
+      bondParams[q] = p->normalStiffnessPerArea, bondParams[nq + q] = p->shearStiffnessPerArea;
+      bondParams[2 * nq + q] = p->criticalNormalStress, bondParams[3 * nq + q] = p->criticalShearStress;
+    }
   tableDirty = false;
 }
 

@@ -34,6 +34,16 @@ struct Contribution {
   Vec3 torque = Vec3::Zero();  ///< about the sphere centre (unit: N m)
 };
 
+/// Adds the held contributions to their spheres, range by range and in order within each (the
+/// boundary spheres of the contact pass and of the bond update).
+inline void addHeld(SphereStore& s, const std::vector<std::vector<Contribution>>& held) {
+  for (const auto& h : held)
+    for (const Contribution& c : h) {
+      s.force[static_cast<std::size_t>(c.sphere)] += c.force;
+      s.torque[static_cast<std::size_t>(c.sphere)] += c.torque;
+    }
+}
+
 /// Per wall-entry outputs.
 struct WallPairForces {
   std::vector<Vec3> force;      ///< on the sphere (unit: N)
@@ -58,7 +68,7 @@ struct WorldImpl {
   std::vector<std::optional<BondParams>> bondTable;  ///< [a * count + b], a <= b
   std::vector<std::uint8_t> bondFormed;             ///< bonds of the pair were formed
   BondStore bonds;
-  std::vector<double> bondParams;  ///< scratch of computeBondForces: the bond table as parameter columns
+  std::vector<double> bondParams;  ///< bondTable as columns for the bond kernel: S_n, S_t, sigma_c, tau_c, bondTable.size() each (rebuildTable)
   /// computeBondForces on several threads: the range of bond batches that holds every bond of a
   /// sphere (-1: a boundary sphere, -2: no bonds), for bondOwnerRanges ranges of bondOwnerBonds bonds.
   std::vector<std::int16_t> bondOwner;
