@@ -40,12 +40,14 @@ struct JkrCohesion {
 inline bool jkrInteraction(const PairParams& p, double rStar, double delta, ContactHistory& h) {
   const JkrParams jp{p.gamma, p.eStar, rStar};
   JkrHistory jh{h.touched != 0};
-  const double deltaC = jkrBreakOverlap(jp);
+  // delta_c = -0.78 sqrt(4 pi gamma a_c / E*) < 0 (0 for gamma = 0), so a touching pair is within
+  // reach without computing it (its cube root): the same answer for every delta.
+  auto inReach = [&] { return delta >= 0.0 || delta >= jkrBreakOverlap(jp); };
   bool active;
   if (!p.jkrV2) {
-    active = delta >= deltaC;
+    active = inReach();
   } else if (jh.touched) {
-    active = delta >= deltaC;
+    active = inReach();
   } else {
     active = delta >= 0.0;
   }
