@@ -78,45 +78,54 @@ TEST_CASE("steps(n) fuses each second half kick into the next first half to the 
   }
 }
 
+namespace {
+
+/// 1280 lone spheres (five chunks of the integrator) falling into a 32 mm box and settling: body k
+/// is sphere k. `freeze`: some spheres on the floor are frozen; `large`: the large-bed paths
+/// (prefetch, streamed records) for this small bed; `skin` 0 = automatic.
+World loneBed(int threads, bool freeze, bool large, double skin = 0.0) {
+  WorldSettings s;
+  s.timeStep = 1e-5;
+  s.threads = threads;
+  s.skin = skin;
+  if (large) s.prefetchSpheres = 0;
+  World w(s);
+  const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
+  w.setInteraction(id, id, interaction(0.3, 0.5, 0.03));
+  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
+  w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
+  w.addWall(planeWall(-Vec3::UnitX(), Vec3(0.032, 0, 0), id, "x1"));
+  w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
+  w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, 0.032, 0), id, "y1"));
+  std::uint64_t seed = 11;
+  auto rnd = [&seed] {
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 8; ++j)
+      for (int i = 0; i < 8; ++i) {
+        const Vec3 x(0.002 + 0.004 * i + 0.0003 * rnd(), 0.002 + 0.004 * j + 0.0003 * rnd(), 0.0016 + 0.0034 * k);
+        const BodyIndex b = w.addSphere(x, 0.0013 + 0.0003 * rnd(), id, Vec3(0, 0, -0.3 * rnd()));
+        if (freeze && k == 0 && (i + 3 * j) % 5 == 0) w.setBodyFixed(b, true);  // on the floor
+      }
+  return w;
+}
+
+}  // namespace
+
 TEST_CASE("steps(n) on a bed of lone spheres gives the bits of n calls of step(), on 1 and 2 threads", "[engine]") {
   // 1280 lone spheres (five chunks of the integrator) settling in a box: body k is sphere k, so
   // the force columns are swapped between the spheres and the bodies instead of copied
   // (WorldImpl::swapForces), which makeBed's clumps rule out. One pair range on 1 thread, two on
   // 2; frozen spheres among the moving ones; and the large-bed paths (prefetch, streamed
   // records) switched on for this small bed.
-  auto bed = [](int threads, bool freeze, bool large) {
-    WorldSettings s;
-    s.timeStep = 1e-5;
-    s.threads = threads;
-    if (large) s.prefetchSpheres = 0;
-    World w(s);
-    const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
-    w.setInteraction(id, id, interaction(0.3, 0.5, 0.03));
-    w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
-    w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
-    w.addWall(planeWall(-Vec3::UnitX(), Vec3(0.032, 0, 0), id, "x1"));
-    w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
-    w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, 0.032, 0), id, "y1"));
-    std::uint64_t seed = 11;
-    auto rnd = [&seed] {
-      seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-      return static_cast<double>(seed >> 11) * 0x1.0p-53;
-    };
-    for (int k = 0; k < 20; ++k)
-      for (int j = 0; j < 8; ++j)
-        for (int i = 0; i < 8; ++i) {
-          const Vec3 x(0.002 + 0.004 * i + 0.0003 * rnd(), 0.002 + 0.004 * j + 0.0003 * rnd(), 0.0016 + 0.0034 * k);
-          const BodyIndex b = w.addSphere(x, 0.0013 + 0.0003 * rnd(), id, Vec3(0, 0, -0.3 * rnd()));
-          if (freeze && k == 0 && (i + 3 * j) % 5 == 0) w.setBodyFixed(b, true);  // on the floor
-        }
-    return w;
-  };
   std::vector<double> oneThread;
   for (int variant = 0; variant < 4; ++variant) {
     const int threads = variant == 0 ? 1 : 2;
     const bool freeze = variant == 2, large = variant == 3;
     INFO("variant " << variant << " (0: 1 thread, 1: 2 threads, 2: with frozen spheres, 3: large-bed paths)");
-    World a = bed(threads, freeze, large), b = bed(threads, freeze, large);
+    World a = loneBed(threads, freeze, large), b = loneBed(threads, freeze, large);
     REQUIRE(a.steps(2000));
     for (int k = 0; k < 2000; ++k) REQUIRE(b.step());
     REQUIRE(a.phaseTimes().rebuilds > 2);
@@ -129,6 +138,43 @@ TEST_CASE("steps(n) on a bed of lone spheres gives the bits of n calls of step()
     for (BodyIndex k = 0; k < static_cast<BodyIndex>(a.bodyCount()); ++k)
       forces = forces && a.bodyForce(k) == b.bodyForce(k) && a.bodyTorque(k) == b.bodyTorque(k);
     CHECK(forces);
+  }
+}
+
+TEST_CASE("A bed of lone spheres rebuilds its neighbour list exactly when a sphere has moved half the skin", "[engine]") {
+  // The Verlet criterion, computed here from the positions: a rebuild in a step if and only if
+  // some sphere ended the step's drift more than skin/2 from where it was at the last rebuild
+  // (the walls do not move). A list rebuilt late misses pairs that came within touch; one rebuilt
+  // early costs time. Halving the displacement that needsRebuild() compares fails the first check.
+  for (const int threads : {1, 2}) {
+    INFO(threads << " thread(s)");
+    const double skin = 4e-4, half = 0.5 * skin;
+    World w = loneBed(threads, false, false, skin);
+    auto positions = [&w] {
+      const auto p = w.view().spheres.position;
+      return std::vector<Vec3>(p.begin(), p.end());
+    };
+    std::vector<Vec3> atBuild = positions();
+    REQUIRE(w.step());
+    REQUIRE(w.phaseTimes().rebuilds == 1);  // the first step builds the list before it moves
+    std::int64_t rebuilds = 0, late = 0, early = 0, checked = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const std::int64_t before = w.phaseTimes().rebuilds;
+      REQUIRE(w.step());
+      const std::vector<Vec3> now = positions();
+      double d2 = 0.0;
+      for (std::size_t i = 0; i < now.size(); ++i) d2 = std::max(d2, (now[i] - atBuild[i]).squaredNorm());
+      const bool rebuilt = w.phaseTimes().rebuilds > before;
+      const bool beyond = std::sqrt(d2) > half;
+      if (beyond && !rebuilt) ++late;
+      if (rebuilt && !beyond) ++early;
+      if (rebuilt) atBuild = now, ++rebuilds;
+      ++checked;
+    }
+    CHECK(late == 0);
+    CHECK(early == 0);
+    CHECK(rebuilds > 5);  // the criterion was met many times, not only at the start
+    CHECK(checked == 3000);
   }
 }
 
