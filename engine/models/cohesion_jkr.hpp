@@ -158,28 +158,52 @@ inline double jkrInteractionReach(const JkrParams& p) {
 /// Contact radius a (unit: m) at overlap delta (unit: m): the largest root of eq. 2.2,
 /// f(x) = x^4/R* - c x - delta, x = sqrt(a), by Newton from above (f is convex for x > 0, so the
 /// iterates decrease monotonically to the root). Valid for delta >= jkrTurningOverlap (which covers
-/// delta >= delta_c); throws std::domain_error below it (no contact radius exists there).
+/// delta >= delta_c); throws std::domain_error below it (no contact radius exists there: the
+/// iterates pass the turning point).
 /// gamma = 0 returns the Hertz radius sqrt(R* max(delta, 0)) exactly.
-inline double jkrContactRadius(double delta, const JkrParams& p) {
+/// start > 0: the contact radius of the same contact one step earlier (ContactHistory::jkrRadius),
+/// a root of the stable branch close to this one. From below it, one Newton step lands above the
+/// root (the tangent of a convex f lies below it); from there the iteration is the one above.
+/// Within 1 % of the root that takes about 3 evaluations of f instead of 6 from the cold start
+/// a0 = sqrt(R* max(delta, 0)) + h. The iteration stops at rounding, or once a step is below
+/// 1e-9 x: Newton's next error, about the step squared over x (times x f''/2f', large only near
+/// the turning point), is then at rounding too. The cold and warm starts agree within a few ulp
+/// (tests/engine/models/cohesion_jkr_test.cpp).
+inline double jkrContactRadius(double delta, const JkrParams& p, double start = 0.0) {
   const double r = p.effectiveRadius;
   if (p.surfaceEnergy == 0.0) return std::sqrt(r * std::max(delta, 0.0));
-  if (delta < 0.0 && delta < jkrTurningOverlap(p)) {
-    throw std::domain_error("jkrContactRadius: overlap " + std::to_string(delta) +
-                            " m is below the JKR turning point " + std::to_string(jkrTurningOverlap(p)) +
-                            " m (allowed: delta >= -2.5538 (gamma^2 R*/E*^2)^(1/3))");
+  // R* f and R* f' (the same signs and Newton steps as f, f'; one division per step).
+  const double cr = jkrCoefficient(p) * r, rd = r * delta;
+  auto f = [&](double x) { const double x2 = x * x; return x2 * x2 - cr * x - rd; };
+  auto fPrime = [&](double x) { return 4.0 * x * x * x - cr; };
+  double x = 0.0;
+  if (start > 0.0) {
+    x = std::sqrt(start);
+    const double fx = f(x), dx = fPrime(x);
+    if (!(dx > 0.0)) {
+      x = 0.0;  // not on the stable branch: the cold start
+    } else if (fx < 0.0) {
+      x -= fx / dx;
+    }
   }
-  const double c = jkrCoefficient(p);
-  double x = std::sqrt(std::sqrt(r * std::max(delta, 0.0)) + jkrTouchRadius(p));
-  // Quadratic convergence away from the turning point; linear at the double root itself.
+  if (!(x > 0.0)) x = std::sqrt(std::sqrt(r * std::max(delta, 0.0)) + jkrTouchRadius(p));
+  // Quadratic convergence away from the turning point; linear at the double root itself. Both
+  // starts lie above the turning point x_t (f'(x_t) = 0): the cold one at the touch radius or
+  // beyond. Below delta_t, f > 0 everywhere and the iterates pass x_t: no root.
   constexpr int cMaxIterations = 200;
   for (int it = 0; it < cMaxIterations; ++it) {
-    const double x3 = x * x * x;
-    const double f = x3 * x / r - c * x - delta;
-    const double fPrime = 4.0 * x3 / r - c;
-    if (!(f > 0.0) || !(fPrime > 0.0)) break;
-    const double xNext = x - f / fPrime;
+    const double fx = f(x), dx = fPrime(x);
+    if (!(fx > 0.0)) break;
+    if (!(dx > 0.0)) {
+      throw std::domain_error("jkrContactRadius: overlap " + std::to_string(delta) +
+                              " m is below the JKR turning point " + std::to_string(jkrTurningOverlap(p)) +
+                              " m (allowed: delta >= -2.5538 (gamma^2 R*/E*^2)^(1/3))");
+    }
+    const double xNext = x - fx / dx;
     if (!(xNext < x)) break;  // monotone from above: no further decrease = converged to rounding
+    const bool small = x - xNext < 1e-9 * x;
     x = xNext;
+    if (small) break;
   }
   return x * x;
 }

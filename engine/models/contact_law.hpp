@@ -25,9 +25,10 @@ struct NoCohesion {
 /// interacts (jkrInteraction() below), so `touching` is true here.
 struct JkrCohesion {
   static constexpr bool cBeyondTouch = true;
-  [[gnu::always_inline]] static inline void apply(const PairParams& p, const ContactInput& in, ContactHistory&, ContactOutput& out) {
+  [[gnu::always_inline]] static inline void apply(const PairParams& p, const ContactInput& in, ContactHistory& h, ContactOutput& out) {
     const JkrParams jp{p.gamma, p.eStar, in.rStar};
-    const double a = jkrContactRadius(in.delta, jp);
+    const double a = jkrContactRadius(in.delta, jp, h.jkrRadius);  // warm: last step's radius
+    h.jkrRadius = a;
     const double damping = out.fn - out.fnElastic;  // -c_n v_n (or clipped) from the normal model
     out.fnElastic = in.forceScale * jkrForceFromRadius(a, jp);
     out.fnLimit = in.forceScale * jkrRepulsiveForce(a, jp);

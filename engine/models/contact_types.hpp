@@ -60,9 +60,10 @@ struct ContactInput {
 struct ContactHistory {
   Vec3 xi = Vec3::Zero();        ///< tangential spring overlap (unit: m)
   Vec3 rolling = Vec3::Zero();   ///< type C spring torque M^k (unit: N m)
+  double jkrRadius = 0.0;        ///< JKR: contact radius a of the last evaluation, 0 = none (unit: m)
   std::uint8_t active = 0;       ///< 1 = contact was active in the last force pass
   std::uint8_t touched = 0;      ///< JKR: 1 once the pair has physically touched (V2) / is attached
-  void clear() { xi.setZero(); rolling.setZero(); active = 0; touched = 0; }
+  void clear() { xi.setZero(); rolling.setZero(); jkrRadius = 0.0; active = 0; touched = 0; }
 };
 
 /// Result of one contact law evaluation: force on i (= -force on j) and extra torques.

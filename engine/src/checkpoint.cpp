@@ -11,7 +11,7 @@
 namespace dem {
 namespace {
 
-constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '5'};  // last byte: format version
+constexpr char cMagic[8] = {'S', 'L', 'D', 'E', 'M', 'C', 'K', '6'};  // last byte: format version
 
 struct Writer {
   std::ofstream out;
@@ -44,7 +44,7 @@ void fields(IO& io, W& w, SS& s, BS& b) {
   io.vec(s.body); io.vec(s.material); io.vec(s.localOffset); io.vec(s.force); io.vec(s.torque);
   io.vec(b.position); io.vec(b.velocity); io.vec(b.orientation); io.vec(b.angularMomentum); io.vec(b.angularVelocity); io.vec(b.force);
   io.vec(b.torque); io.vec(b.mass); io.vec(b.inertia); io.vec(b.fixed); io.vec(b.simple); io.vec(b.firstSphere); io.vec(b.sphereCount);
-  io.vec(w.pairs.first); io.vec(w.pairs.second); io.vec(w.history.xi); io.vec(w.history.rolling); io.vec(w.history.state);
+  io.vec(w.pairs.first); io.vec(w.pairs.second); io.vec(w.history.xi); io.vec(w.history.rolling); io.vec(w.history.jkrRadius); io.vec(w.history.state);
   io.vec(w.wallPairs.sphere); io.vec(w.wallPairs.wall); io.vec(w.wallPairs.rowStart); io.vec(w.wallHistory);
   io.vec(w.wallForces.force); io.vec(w.wallForces.torque); io.vec(w.wallForces.wallTorque);
   io.vec(w.positionAtBuild);
@@ -110,7 +110,8 @@ std::expected<void, std::string> World::loadCheckpoint(const std::string& path) 
   bool bondsAligned = true;
   w.bonds.forEachColumn([&](const auto& c) { bondsAligned = bondsAligned && c.size() == w.bonds.size(); });
   const bool aligned = w.pairs.second.size() == np && w.history.xi.size() == np && w.history.state.size() == np &&
-                       (w.history.rolling.empty() || w.history.rolling.size() == np) && bondsAligned;
+                       (w.history.rolling.empty() || w.history.rolling.size() == np) &&
+                       (w.history.jkrRadius.empty() || w.history.jkrRadius.size() == np) && bondsAligned;
   if (!io.ok || !aligned) return std::unexpected("loadCheckpoint: '" + path + "' is truncated or corrupt");
   w.pairs.buildIndex(w.spheres.size());
   w.bondOwnerRanges = 0;  // the bonds' owners are recomputed for the loaded bonds

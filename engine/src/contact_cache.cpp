@@ -23,7 +23,7 @@ void PairList::buildIndex(std::size_t sphereCount) {
 }
 
 void transferHistory(const PairList& oldList, const PairHistory& oldHist, const PairList& newList, PairHistory& newHist) {
-  newHist.reset(newList.size(), !oldHist.rolling.empty());
+  newHist.reset(newList.size(), !oldHist.rolling.empty(), !oldHist.jkrRadius.empty());
   std::size_t a = 0;
   const std::size_t na = oldList.size();
   for (std::size_t b = 0; b < newList.size() && a < na; ++b) {
@@ -32,6 +32,7 @@ void transferHistory(const PairList& oldList, const PairHistory& oldHist, const 
     if (a < na && PairKey{oldList.first[a], oldList.second[a]} == kb) {
       newHist.xi[b] = oldHist.xi[a];
       if (!oldHist.rolling.empty()) newHist.rolling[b] = oldHist.rolling[a];
+      if (!oldHist.jkrRadius.empty()) newHist.jkrRadius[b] = oldHist.jkrRadius[a];
       newHist.state[b] = oldHist.state[a];
     }
   }

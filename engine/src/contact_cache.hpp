@@ -58,37 +58,44 @@ struct WallHistory {
 /// Contact history of the pair list as columns (models::ContactHistory split by use): the pair
 /// filter reads only the state byte of every pair, the batch kernel only the spring of the
 /// touching ones. The type C rolling spring is held only while a law of the table needs it
-/// (reserveRolling); without it every rolling spring is zero.
+/// (reserveRolling); without it every rolling spring is zero. The same for the JKR contact radius
+/// (reserveJkr), the warm start of models::jkrContactRadius.
 struct PairHistory {
   std::vector<Vec3> xi;             ///< tangential spring (unit: m)
   std::vector<Vec3> rolling;        ///< type C spring torque (unit: N m); empty = all zero
+  std::vector<double> jkrRadius;    ///< JKR contact radius of the last step (unit: m); empty = all zero
   std::vector<std::uint8_t> state;  ///< bit 0: active, bit 1: touched (ContactHistory's flags)
 
   bool active(std::size_t k) const { return (state[k] & 1) != 0; }
-  /// n cleared entries; the rolling column is kept if `withRolling`.
-  void reset(std::size_t n, bool withRolling) {
+  /// n cleared entries; the rolling and JKR columns are kept if `withRolling`, `withJkr`.
+  void reset(std::size_t n, bool withRolling, bool withJkr) {
     xi.assign(n, Vec3::Zero());
     state.assign(n, 0);
     rolling.assign(withRolling ? n : 0, Vec3::Zero());
+    jkrRadius.assign(withJkr ? n : 0, 0.0);
   }
   void reserveRolling() { if (rolling.size() != state.size()) rolling.assign(state.size(), Vec3::Zero()); }
+  void reserveJkr() { if (jkrRadius.size() != state.size()) jkrRadius.assign(state.size(), 0.0); }
   models::ContactHistory get(std::size_t k) const {
     models::ContactHistory h;
     h.xi = xi[k];
     if (!rolling.empty()) h.rolling = rolling[k];
+    if (!jkrRadius.empty()) h.jkrRadius = jkrRadius[k];
     h.active = state[k] & 1;
     h.touched = (state[k] >> 1) & 1;
     return h;
   }
-  /// Stores h; its rolling spring must be zero unless the column is held.
+  /// Stores h; its rolling spring and JKR radius must be zero unless their columns are held.
   void set(std::size_t k, const models::ContactHistory& h) {
     xi[k] = h.xi;
     if (!rolling.empty()) rolling[k] = h.rolling;
+    if (!jkrRadius.empty()) jkrRadius[k] = h.jkrRadius;
     state[k] = static_cast<std::uint8_t>((h.active ? 1 : 0) | (h.touched ? 2 : 0));
   }
   void clear(std::size_t k) {
     xi[k].setZero();
     if (!rolling.empty()) rolling[k].setZero();
+    if (!jkrRadius.empty()) jkrRadius[k] = 0.0;
     state[k] = 0;
   }
   void release() { *this = PairHistory{}; }  ///< frees the columns (v = {} would keep their capacity)

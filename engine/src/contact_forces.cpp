@@ -535,7 +535,9 @@ void computeContactForces(WorldImpl& w) {
   auto ws = [&](std::size_t e) { return weighted ? &w.wallScale[e * cMaxWallFeatures] : nullptr; };
   auto wdp = [&](std::size_t e) { return weighted ? &w.wallDampScale[e * cMaxWallFeatures] : nullptr; };
   const PairRangeSettings rs{dt, invDt, weighted, merge};
-  if (w.table.anyTypeC) w.history.reserveRolling();  // before the threads: no allocation inside
+  // Before the threads: no allocation inside.
+  if (w.table.anyTypeC) w.history.reserveRolling();
+  if (w.table.anyJkr) w.history.reserveJkr();
 
   // Sphere-sphere pairs. The pair list is cut into one contiguous range per thread; each range
   // adds its pairs' results in pair order to the spheres it owns (PairList::owner). The results

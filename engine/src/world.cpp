@@ -102,10 +102,11 @@ void WorldImpl::rebuildTable() {
   }
   table.columns.build(table.params);
   table.batchable.clear();
-  table.anyTypeC = false;
+  table.anyTypeC = table.anyJkr = false;
   for (const auto& q : table.params) {
     table.batchable.push_back(models::batchable(q) ? 1 : 0);
     table.anyTypeC |= q.law == models::LawId::HertzEpsd || q.law == models::LawId::HertzJkrEpsd;
+    table.anyJkr |= models::isJkrLaw(q.law);
   }
   mergeCos = std::cos(settings.mergeAngle * M_PI / 180.0);
   bondTable.assign(n * n, std::nullopt);

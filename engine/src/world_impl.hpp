@@ -21,6 +21,7 @@ struct PairTable {
   models::HertzParamColumns columns;  ///< params as columns for the batch kernel
   std::vector<std::uint8_t> batchable;  ///< models::batchable(params[q])
   bool anyTypeC = false;                ///< a law with the type C rolling spring (PairHistory::rolling)
+  bool anyJkr = false;                  ///< a JKR law (PairHistory::jkrRadius)
   /// The row-major index of the pair (a, b): params, columns and batchable.
   std::size_t index(MaterialId a, MaterialId b) const { return static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b); }
   const models::PairParams& at(MaterialId a, MaterialId b) const { return params[index(a, b)]; }

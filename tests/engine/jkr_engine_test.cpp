@@ -2,6 +2,8 @@
 // the pull-off force bracketed at +-1 %, and V2's touch hysteresis.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+
 #include "models/cohesion_jkr.hpp"
 #include "test_helpers.hpp"
 
@@ -92,4 +94,44 @@ TEST_CASE("JKR V2 attaches only at touch and detaches below delta_c", "[engine]"
   CHECK_FALSE(forceBeforeTouch);
   REQUIRE(w.step());
   CHECK(w.contacts().size() == 1);  // attached now
+}
+
+TEST_CASE("A cohesive bed restarts from a checkpoint to the same bits as an uninterrupted run", "[engine]") {
+  // 192 soil spheres with Table 6's JKR surface energy falling into a box: every JKR contact
+  // starts its contact-radius solve from the last step's radius (the history column that the
+  // checkpoint must carry: without it the restart would cold-start and differ in the last bits).
+  auto bed = [](int threads) {
+    WorldSettings s;
+    s.timeStep = 5e-6;
+    s.threads = threads;
+    World w(s);
+    const MaterialId id = w.addMaterial(verify::materialE("soil", 6.552e6, 0.2, 1950));
+    InteractionParams ip = interaction(0.3, 0.5, 0.03);
+    ip.surfaceEnergy = 4.436;
+    w.setInteraction(id, id, ip);
+    w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
+    w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
+    w.addWall(planeWall(-Vec3::UnitX(), Vec3(0.012, 0, 0), id, "x1"));
+    w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
+    w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, 0.012, 0), id, "y1"));
+    for (int k = 0; k < 12; ++k)
+      for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i)
+          w.addSphere(Vec3(0.0015 + 0.003 * i + 0.0002 * (k % 3), 0.0015 + 0.003 * j + 0.0001 * (k % 2), 0.0013 + 0.0026 * k), 0.0012, id);
+    return w;
+  };
+  const std::string path = (std::filesystem::temp_directory_path() / "seedlab_jkr_bed.ckpt").string();
+  World a = bed(1);
+  REQUIRE(a.steps(20000));               // 0.1 s: the bed has touched down
+  REQUIRE(a.activeContactCount() > 150);
+  REQUIRE(a.saveCheckpoint(path));
+  REQUIRE(a.steps(3000));
+  for (const int threads : {1, 2}) {
+    INFO(threads << " thread(s) after the restart");
+    World b = bed(threads);
+    REQUIRE(b.loadCheckpoint(path));
+    REQUIRE(b.steps(3000));
+    CHECK(verify::differingWords(verify::stateWords(b), verify::stateWords(a)) == 0.0);
+  }
+  std::filesystem::remove(path);
 }

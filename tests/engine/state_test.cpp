@@ -284,7 +284,7 @@ TEST_CASE("A checkpoint-restart run gives the same bits as an uninterrupted one"
   auto v = d.loadCheckpoint(older);
   REQUIRE_FALSE(v);
   CHECK(v.error().find("format 2") != std::string::npos);
-  CHECK(v.error().find("reads format 5") != std::string::npos);
+  CHECK(v.error().find("reads format 6") != std::string::npos);
   auto t = d.loadCheckpoint(cut);
   REQUIRE_FALSE(t);
   CHECK(t.error().find("truncated") != std::string::npos);

@@ -189,6 +189,45 @@ TEST_CASE("JKR Newton contact radius agrees with the closed-form quartic root", 
   }
 }
 
+TEST_CASE("JKR contact radius warm-started from the last step agrees with the cold start and the closed form", "[model][engine]") {
+  // A contact loaded from the break overlap to 3 |delta_c| and unloaded again, each step started
+  // from the previous step's radius (ContactHistory::jkrRadius), in steps of 0.1 % to 5 % of
+  // |delta_c|: the warm radius must agree with the cold start to a few ulp and with Ferrari's
+  // closed form to 1e-12, from below (loading) and from above (unloading).
+  for (const auto& q : {testParams(), JkrParams{4.436, 3.41e6, 6e-4}, JkrParams{0.5, 1e9, 5e-3}}) {
+    const double dc = dem::models::jkrBreakOverlap(q);
+    for (const double step : {1e-3, 1e-2, 5e-2}) {
+      INFO("gamma " << q.surfaceEnergy << ", step " << step << " |delta_c|");
+      std::vector<double> deltas;
+      for (double f = -1.0; f <= 3.0; f += step) deltas.push_back(f * -dc);
+      for (double f = 3.0; f >= -1.0; f -= step) deltas.push_back(f * -dc);
+      double a = 0.0, worstCold = 0.0, worstClosed = 0.0;
+      for (const double d : deltas) {
+        a = dem::models::jkrContactRadius(d, q, a);
+        const double cold = dem::models::jkrContactRadius(d, q);
+        worstCold = std::max(worstCold, std::abs(a - cold) / cold);
+        worstClosed = std::max(worstClosed, std::abs(a - ferrariContactRadius(d, q)) / cold);
+      }
+      INFO("worst against the cold start " << worstCold);
+      CHECK(worstCold < 4e-15);
+      CHECK(worstClosed < 1e-12);
+    }
+  }
+  SECTION("a start far from the root, or on the unstable branch, still finds the stable root") {
+    const auto q = testParams();
+    const double dc = dem::models::jkrBreakOverlap(q), turn = dem::models::jkrLengthScale(q) * std::cbrt(0.25);
+    for (const double d : {dc, 0.0, -10.0 * dc}) {
+      const double root = ferrariContactRadius(d, q);
+      for (const double start : {0.1 * turn, 0.9 * turn, 1.1 * turn, 0.5 * root, 10.0 * root})
+        CHECK(dem::models::jkrContactRadius(d, q, start) == Approx(root).epsilon(1e-12));
+    }
+    // Just below the turning overlap there is no root, warm start or not.
+    const double below = 1.001 * dem::models::jkrTurningOverlap(q);
+    CHECK_THROWS_AS(dem::models::jkrContactRadius(below, q, ferrariContactRadius(dc, q)), std::domain_error);
+    CHECK_THROWS_AS(dem::models::jkrContactRadius(below, q), std::domain_error);
+  }
+}
+
 TEST_CASE("JKR with gamma = 0 is Hertz and tends to Hertz as gamma -> 0", "[model][engine]") {
   const double eStar = 1.0e7;
   const double rStar = 1.0e-3;
