@@ -178,6 +178,10 @@ TEST_CASE("direct shear: servo holds the load, cohesionless intercept is zero wi
 TEST_CASE("direct shear: JKR and bonds give a clearly positive intercept", "[rig][shear][.slow]") {
   auto o = quickSample();  // the four loads 50-200 kPa: three leave the intercept's interval too wide
   o["shear.bonds"] = true;
+  // Two packings per load. One leaves the interval too wide as well: a sheared sample is chaotic.
+  // A change in the last bits of the JKR contact radius alone moved one packing's peaks by up to
+  // 11 % and its interval from [-13.8, 74.0] to [-9.0, 49.4] kPa (README, direct shear).
+  o["run.reps"] = 2;
   auto r = runShear(o, "cohesive");
   if (!r) FAIL(r.error());
   const auto& mc = r->extra["mohr_coulomb"];
