@@ -157,7 +157,7 @@ TEST_CASE("A bed of lone spheres rebuilds its neighbour list exactly when a sphe
     std::vector<Vec3> atBuild = positions();
     REQUIRE(w.step());
     REQUIRE(w.phaseTimes().rebuilds == 1);  // the first step builds the list before it moves
-    std::int64_t rebuilds = 0, late = 0, early = 0, checked = 0;
+    std::int64_t rebuilds = 0, late = 0, early = 0;
     for (int k = 0; k < 3000; ++k) {
       const std::int64_t before = w.phaseTimes().rebuilds;
       REQUIRE(w.step());
@@ -169,12 +169,10 @@ TEST_CASE("A bed of lone spheres rebuilds its neighbour list exactly when a sphe
       if (beyond && !rebuilt) ++late;
       if (rebuilt && !beyond) ++early;
       if (rebuilt) atBuild = now, ++rebuilds;
-      ++checked;
     }
     CHECK(late == 0);
     CHECK(early == 0);
     CHECK(rebuilds > 5);  // the criterion was met many times, not only at the start
-    CHECK(checked == 3000);
   }
 }
 
