@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <numeric>
 
 #include <btBulletCollisionCommon.h>
 
@@ -205,15 +206,22 @@ TEST_CASE("direct shear: halving the shear speed changes the peak by less than 5
   o["shear.normal_loads_kPa"] = {100.0};
   o["interaction.soil-soil.jkr_surface_energy_J_m2"] = 0.0;
   o["shear.bonds"] = false;
+  // Three packings per speed, compared by their mean peaks. One packing each gave 65.09 against
+  // 61.40 kPa (5.7 %): a sheared sample is chaotic, and one packing's peak moves by several per
+  // cent with the last bits of the contact law (README, direct shear), as much as the effect tested.
+  o["run.reps"] = 3;
   o["shear.speed_m_s"] = 0.02;
   auto fast = runShear(o, "fast");
   o["shear.speed_m_s"] = 0.01;
   auto slow = runShear(o, "slow");
   if (!fast) FAIL(fast.error());
   if (!slow) FAIL(slow.error());
-  const double pf = fast->instrument.values[0], ps = slow->instrument.values[0];
+  auto mean = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); };
+  REQUIRE(fast->instrument.values.size() == 3);
+  REQUIRE(slow->instrument.values.size() == 3);
+  const double pf = mean(fast->instrument.values), ps = mean(slow->instrument.values);
   const double change = std::abs(ps - pf) / pf;
-  WARN("[shear speed] peak at 0.02 m/s " << pf << " kPa, at 0.01 m/s " << ps << " kPa, change " << 100 * change
-                                         << " %");
+  WARN("[shear speed] mean peak at 0.02 m/s " << pf << " kPa, at 0.01 m/s " << ps << " kPa, change " << 100 * change
+                                              << " %");
   CHECK(change < 0.05);
 }
