@@ -3,7 +3,7 @@
 // load: z = z0 - W t^2 / 2m) and against force balance (on a column of spheres its load cell
 // reads W, the floor W + the spheres' weight). Simulation cases on the quick preset's sample
 // (30 mm x 12 mm, a few hundred particles, 0.02 m/s over 6 mm; a 20 mm sample sheared at 0.1 m/s
-// was too small and too fast to be quasi-static) are [.slow] (3 to 10 minutes each on this
+// was too small and too fast to be quasi-static) are [.slow] (4 to 11 minutes each on this
 // machine): the dead weight holds each normal load within 2 % over the shear stage; a
 // cohesionless assembly has a Mohr-Coulomb intercept indistinguishable from zero (Coulomb
 // friction alone gives tau proportional to sigma); cohesion (JKR + bonds) lifts the intercept;
