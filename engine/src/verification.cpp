@@ -83,6 +83,15 @@ InteractionParams interaction(double e, double mu, double muR) {
   return ip;
 }
 
+void addBoxWalls(World& w, MaterialId id, double L, bool lid) {
+  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
+  if (lid) w.addWall(planeWall(-Vec3::UnitZ(), Vec3(0, 0, L), id, "lid"));
+  w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
+  w.addWall(planeWall(-Vec3::UnitX(), Vec3(L, 0, 0), id, "x1"));
+  w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
+  w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, L, 0), id, "y1"));
+}
+
 HertzImpact hertzImpact(double mStar, double rStar, double eStar, double v) {
   HertzImpact h;
   h.deltaMax = std::pow(15.0 * mStar * v * v / (16.0 * eStar * std::sqrt(rStar)), 0.4);
@@ -97,25 +106,6 @@ namespace {
 
 std::size_t at(BodyIndex b) { return static_cast<std::size_t>(b); }
 
-/// The planes of the box [0, L]^3, normals pointing into it: the floor, the lid z = L if
-/// `lid`, then x = 0, x = L, y = 0, y = L.
-void addBoxWalls(World& w, MaterialId id, double L, bool lid) {
-  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
-  if (lid) w.addWall(planeWall(-Vec3::UnitZ(), Vec3(0, 0, L), id, "lid"));
-  w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
-  w.addWall(planeWall(-Vec3::UnitX(), Vec3(L, 0, 0), id, "x1"));
-  w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
-  w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, L, 0), id, "y1"));
-}
-
-/// A 64-bit linear congruential generator (Knuth's MMIX constants): uniform doubles in [0, 1).
-struct Lcg {
-  std::uint64_t seed;
-  double operator()() {
-    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(seed >> 11) * 0x1.0p-53;
-  }
-};
 
 // ---- rows ----------------------------------------------------------------------------------
 

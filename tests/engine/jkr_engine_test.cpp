@@ -109,11 +109,7 @@ TEST_CASE("A cohesive bed restarts from a checkpoint to the same bits as an unin
     InteractionParams ip = interaction(0.3, 0.5, 0.03);
     ip.surfaceEnergy = 4.436;
     w.setInteraction(id, id, ip);
-    w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
-    w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
-    w.addWall(planeWall(-Vec3::UnitX(), Vec3(0.012, 0, 0), id, "x1"));
-    w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
-    w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, 0.012, 0), id, "y1"));
+    verify::addBoxWalls(w, id, 0.012, false);
     for (int k = 0; k < 12; ++k)
       for (int j = 0; j < 4; ++j)
         for (int i = 0; i < 4; ++i)

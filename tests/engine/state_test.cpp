@@ -92,16 +92,8 @@ World loneBed(int threads, bool freeze, bool large, double skin = 0.0) {
   World w(s);
   const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
   w.setInteraction(id, id, interaction(0.3, 0.5, 0.03));
-  w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), id, "floor"));
-  w.addWall(planeWall(Vec3::UnitX(), Vec3::Zero(), id, "x0"));
-  w.addWall(planeWall(-Vec3::UnitX(), Vec3(0.032, 0, 0), id, "x1"));
-  w.addWall(planeWall(Vec3::UnitY(), Vec3::Zero(), id, "y0"));
-  w.addWall(planeWall(-Vec3::UnitY(), Vec3(0, 0.032, 0), id, "y1"));
-  std::uint64_t seed = 11;
-  auto rnd = [&seed] {
-    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(seed >> 11) * 0x1.0p-53;
-  };
+  verify::addBoxWalls(w, id, 0.032, false);
+  verify::Lcg rnd{11};
   for (int k = 0; k < 20; ++k)
     for (int j = 0; j < 8; ++j)
       for (int i = 0; i < 8; ++i) {

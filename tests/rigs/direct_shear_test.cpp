@@ -15,7 +15,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
-#include <numeric>
 
 #include <btBulletCollisionCommon.h>
 
@@ -216,10 +215,9 @@ TEST_CASE("direct shear: halving the shear speed changes the peak by less than 5
   auto slow = runShear(o, "slow");
   if (!fast) FAIL(fast.error());
   if (!slow) FAIL(slow.error());
-  auto mean = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()); };
   REQUIRE(fast->instrument.values.size() == 3);
   REQUIRE(slow->instrument.values.size() == 3);
-  const double pf = mean(fast->instrument.values), ps = mean(slow->instrument.values);
+  const double pf = fast->instrument.mean(), ps = slow->instrument.mean();
   const double change = std::abs(ps - pf) / pf;
   WARN("[shear speed] mean peak at 0.02 m/s " << pf << " kPa, at 0.01 m/s " << ps << " kPa, change " << 100 * change
                                               << " %");

@@ -3,6 +3,7 @@
 /// with the engine tests (tests/engine) that check more of the same scenarios: each scenario is
 /// written once. Internal to the engine's verification and tests; rigs build their own worlds.
 /// A set-up that cannot go on (a StepError, a sphere that never separates) throws ScenarioError.
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,6 +36,20 @@ double sphereMass(double rho, double r);
 
 /// Infinite plane through `point` with outward unit normal `n` (a Bullet static plane).
 WallDef planeWall(const Vec3& n, const Vec3& point, MaterialId m, const std::string& name = "plane");
+
+/// The planes of the box [0, L]^3, normals pointing into it: the floor, the lid z = L if
+/// `lid`, then x = 0, x = L, y = 0, y = L.
+void addBoxWalls(World& w, MaterialId id, double L, bool lid);
+
+/// A 64-bit linear congruential generator (Knuth's MMIX constants): uniform doubles in [0, 1),
+/// the same sequence on every platform (std's distributions are not specified to the bit).
+struct Lcg {
+  std::uint64_t seed;
+  double operator()() {
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  }
+};
 
 /// Interaction with restitution e, static friction mu and rolling friction muR (all other fields default).
 InteractionParams interaction(double e, double mu, double muR = 0.0);
