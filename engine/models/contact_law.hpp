@@ -40,11 +40,10 @@ struct JkrCohesion {
 /// touch until delta < delta_c); updates the `touched` flag of the history.
 inline bool jkrInteraction(const PairParams& p, double rStar, double delta, ContactHistory& h) {
   const JkrParams jp{p.gamma, p.eStar, rStar};
-  JkrHistory jh{h.touched != 0};
   // V1, and V2 once touched: within reach while delta >= delta_c. delta_c = -0.78 sqrt(4 pi gamma
   // a_c / E*) < 0 (0 for gamma = 0), so a touching pair is within reach without computing it (its
   // cube root): the same answer for every delta. V2 before touch: from delta >= 0.
-  const bool active = delta >= 0.0 || ((!p.jkrV2 || jh.touched) && delta >= jkrBreakOverlap(jp));
+  const bool active = delta >= 0.0 || ((!p.jkrV2 || h.touched != 0) && delta >= jkrBreakOverlap(jp));
   h.touched = active ? 1 : 0;
   return active;
 }
