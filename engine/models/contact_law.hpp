@@ -38,12 +38,15 @@ struct JkrCohesion {
 
 /// Whether a JKR pair at overlap delta interacts this step (V1: delta >= delta_c; V2: from
 /// touch until delta < delta_c); updates the `touched` flag of the history.
-inline bool jkrInteraction(const PairParams& p, double rStar, double delta, ContactHistory& h) {
-  const JkrParams jp{p.gamma, p.eStar, rStar};
+/// The same decision from the `touched` flag alone, without updating it (the batch's pair filter).
+inline bool jkrActive(const PairParams& p, double rStar, double delta, bool touched) {
   // V1, and V2 once touched: within reach while delta >= delta_c. delta_c = -0.78 sqrt(4 pi gamma
   // a_c / E*) < 0 (0 for gamma = 0), so a touching pair is within reach without computing it (its
   // cube root): the same answer for every delta. V2 before touch: from delta >= 0.
-  const bool active = delta >= 0.0 || ((!p.jkrV2 || h.touched != 0) && delta >= jkrBreakOverlap(jp));
+  return delta >= 0.0 || ((!p.jkrV2 || touched) && delta >= jkrBreakOverlap(JkrParams{p.gamma, p.eStar, rStar}));
+}
+inline bool jkrInteraction(const PairParams& p, double rStar, double delta, ContactHistory& h) {
+  const bool active = jkrActive(p, rStar, delta, h.touched != 0);
   h.touched = active ? 1 : 0;
   return active;
 }

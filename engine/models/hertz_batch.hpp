@@ -7,8 +7,11 @@
 /// the same formulas in the same order, and tests/engine/hertz_batch_test.cpp checks it against
 /// models::evaluateContact for every switch the batch accepts.
 ///
-/// Contacts the batch does not take (JKR, type C rolling, Coulomb variant C, multi-contact
-/// weights, two frozen bodies, coincident centres) go through the scalar path.
+/// The JKR laws LawJkrCdt / LawJkrNoRolling (EDEM "Hertz-Mindlin with JKR") go through the same
+/// lanes between sphere pairs: the contact radius comes from models::jkrContactRadius, lane by lane,
+/// and the JKR force replaces the elastic one as JkrCohesion does. Contacts the batch does not take
+/// (type C rolling, Coulomb variant C, multi-contact weights, two frozen bodies, coincident
+/// centres, JKR against walls) go through the scalar path.
 #include <cstdint>
 #include <vector>
 
@@ -21,11 +24,18 @@ inline bool batchable(const PairParams& p) {
   return (p.law == LawId::HertzCdt || p.law == LawId::HertzNoRolling) && p.coulomb != Coulomb::IncludeDamping;
 }
 
+/// Whether the batch kernel evaluates sphere-sphere pairs of this JKR law (the pair filter decides
+/// whether the pair interacts, models::jkrInteraction; walls keep the scalar path).
+inline bool jkrBatchable(const PairParams& p) {
+  return (p.law == LawId::HertzJkrCdt || p.law == LawId::HertzJkrNoRolling) && p.coulomb != Coulomb::IncludeDamping;
+}
+
 /// The batchable laws' parameters of every material pair, as number columns (index = the pair
 /// table's a * count + b).
 struct HertzParamColumns {
   std::vector<double> eStar, gStar, dampFactor, tangentialDampRatio, mu;
-  std::vector<double> muR;          ///< 0 for HertzNoRolling
+  std::vector<double> muR;          ///< 0 for the laws without rolling resistance
+  std::vector<double> gamma;        ///< JKR surface energy, 0 for the Hertz laws (unit: J/m^2)
   std::vector<double> totalNormal;  ///< 1 = Coulomb variant B (|F_n| with damping), 0 = A
   std::vector<double> clip, rescale, torqueCap;  ///< 1 = on
   void build(const std::vector<PairParams>& params);
@@ -71,6 +81,9 @@ struct HertzBatch {
   alignas(64) std::int32_t i[cLanes], j[cLanes], k[cLanes], p[cLanes];
   // Inputs from the filter: x_i - x_j, its squared norm, the radii, 1/m_i + 1/m_j.
   alignas(64) double dx[cLanes], dy[cLanes], dz[cLanes], r2[cLanes], ri[cLanes], rj[cLanes], invMassSum[cLanes];
+  /// JKR lanes (gamma > 0): in, the contact radius of the last step (the warm start, 0 = none);
+  /// out, this step's. Not read or written for the Hertz lanes (unit: m).
+  alignas(64) double jkrA[cLanes];
   alignas(64) double xix[cLanes], xiy[cLanes], xiz[cLanes];  ///< the updated spring (unit: m)
   alignas(64) double fx[cLanes], fy[cLanes], fz[cLanes];     ///< force on i (unit: N)
   alignas(64) double tix[cLanes], tiy[cLanes], tiz[cLanes];  ///< torque about the centre of i (unit: N m)

@@ -143,7 +143,7 @@ inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallH
   const std::size_t q = w.table.index(s.material[si], wall.def.material);
   const models::PairParams& p = w.table.params[q];
   const bool jkr = models::isJkrLaw(p.law);
-  r.batched = batch && !scale && w.table.batchable[q] && s.invMass[si] > 0.0;
+  r.batched = batch && !scale && w.table.batchable[q] == 1 && s.invMass[si] > 0.0;
   const int nf = wallFeatures(wall, s.position[si], R, jkr ? w.reach : 0.0, mergeCos, f);
   bool used[cMaxWallFeatures] = {false, false, false};
   for (int k = 0; k < nf; ++k) {
@@ -352,7 +352,11 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
   std::uint8_t* state = hist.state.data();
   bd.spring = xi->data();
   bd.springStride = 3;
-  const std::uint8_t* batchQ = w.table.batchable.data();
+  const std::uint8_t* batchQ = w.table.batchable.data();  // 1 = a Hertz law, 2 = a JKR law
+  const models::PairParams* params = w.table.params.data();
+  double* const jkrA = hist.jkrRadius.data();  // held while the table has a JKR law
+  const double jkrReach = w.reach;
+  bool jkrLanes = false;  // the pending batch has JKR lanes
   const std::size_t nMat = w.table.count;
   const double* X = bd.position;
   const double* R = bd.radius;
@@ -377,6 +381,18 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
         XI[3 * k] = c.xix[l], XI[3 * k + 1] = c.xiy[l], XI[3 * k + 2] = c.xiz[l];
         st[k] |= 1;  // active
       }
+      if (!OneLaw && jkrLanes) {
+        // JKR lanes: the contact radius, and touched (the filter found the pair interacting).
+        double* const A = jkrA;
+        const double* const gamma = bd.params->gamma.data();
+        for (int l = 0; l < n; ++l) {
+          if (!(gamma[c.p[l]] > 0.0)) continue;
+          const auto k = static_cast<std::size_t>(c.k[l]);
+          A[k] = c.jkrA[l];
+          st[k] |= 2;
+        }
+      }
+      jkrLanes = false;
     }
     // A loop of its own, with a local copy of the sink: the byte stores above, and the vector
     // stores of Eigen, may alias anything, and would make the sink reload its pointers after each.
@@ -432,7 +448,7 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
       }
       if (!OneLaw && merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
       const std::size_t q = OneLaw ? 0 : qi + static_cast<std::size_t>(mat[j]);
-      if (OneLaw || (batching && batchQ[q])) {
+      if (OneLaw || (batching && batchQ[q] == 1)) {
         const double dx = pxi - X[3 * j], dy = pyi - X[3 * j + 1], dz = pzi - X[3 * j + 2];
         const double rj = R[j];
         const double rsum = ri + rj;
@@ -462,6 +478,47 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
         }
         if (lane | !touching) continue;
         // Touching but not for the batch (coincident centres, two frozen bodies): scalar path.
+      } else if (!OneLaw && batching && batchQ[q] == 2) {
+        // A JKR law: interacts from touch, or within reach (models::jkrInteraction), as spherePair()
+        // decides; the pairs that interact go to the batch, with the warm start of the radius.
+        const double dx = pxi - X[3 * j], dy = pyi - X[3 * j + 1], dz = pzi - X[3 * j + 2];
+        const double rj = R[j];
+        const double rsum = ri + rj, reach = rsum + jkrReach;
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (!(r2 < reach * reach)) {  // beyond reach (which is >= touch)
+          if (state[k] != 0) hist.clear(k);
+          continue;
+        }
+        const double delta = rsum - std::sqrt(r2), rStar = ri * rj / rsum;
+        if (!models::jkrActive(params[q], rStar, delta, (state[k] & 2) != 0)) {
+          // Not interacting: touched is reset, and a contact that just ended is cleared.
+          if (state[k] & 1) hist.clear(k);
+          else state[k] = 0;
+          continue;
+        }
+        const double ims = imi + invMass[j];
+        if ((r2 > 0.0) & (ims > 0.0)) {
+          b.i[lanes] = static_cast<std::int32_t>(i);
+          b.j[lanes] = static_cast<std::int32_t>(j);
+          b.k[lanes] = static_cast<std::int32_t>(k);
+          b.p[lanes] = static_cast<std::int32_t>(q);
+          b.dx[lanes] = dx;
+          b.dy[lanes] = dy;
+          b.dz[lanes] = dz;
+          b.r2[lanes] = r2;
+          b.ri[lanes] = ri;
+          b.rj[lanes] = rj;
+          b.invMassSum[lanes] = ims;
+          b.jkrA[lanes] = jkrA[k];
+          jkrLanes = true;
+          if (++lanes == models::HertzBatch::cLanes) {
+            flush(lanes);
+            active += static_cast<std::size_t>(lanes);
+            lanes = 0;
+          }
+          continue;
+        }
+        // Coincident centres, two frozen bodies: the scalar path (the state is untouched so far).
       }
       if (lanes > 0) {
         flush(lanes);
@@ -487,7 +544,7 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
 
 template <class Sink>
 std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0, std::size_t k1, Sink&& sink, ContactEvent* ev) {
-  const bool oneLaw = !rs.weighted && !rs.merge && w.table.count == 1 && w.table.batchable[0];
+  const bool oneLaw = !rs.weighted && !rs.merge && w.table.count == 1 && w.table.batchable[0] == 1;
   // WorldSettings::prefetchSpheres: large beds, whose columns no longer fit the last-level cache.
   // Measured on the settle benchmark (README, Speed): faster at 200k spheres, a little slower at
   // 10k, where the data are in the cache anyway.

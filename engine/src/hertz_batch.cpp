@@ -7,7 +7,10 @@
 // clone or on a contact's lane.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
+#include "models/cohesion_jkr.hpp"
+#include "models/contact_law.hpp"
 #include "models/hertz_batch.hpp"
 #include "models/rolling_cdt.hpp"
 #include "simd8.hpp"
@@ -17,13 +20,15 @@ namespace dem::models {
 void HertzParamColumns::build(const std::vector<PairParams>& params) {
   for (auto* c : {&eStar, &gStar, &dampFactor, &tangentialDampRatio, &mu, &muR, &totalNormal, &clip, &rescale, &torqueCap})
     c->clear();
+  gamma.clear();
   for (const PairParams& q : params) {
     eStar.push_back(q.eStar);
     gStar.push_back(q.gStar);
     dampFactor.push_back(q.dampFactor);
     tangentialDampRatio.push_back(q.tangentialDampRatio);
     mu.push_back(q.mu);
-    muR.push_back(q.law == LawId::HertzCdt ? q.muR : 0.0);
+    muR.push_back(q.law == LawId::HertzCdt || q.law == LawId::HertzJkrCdt ? q.muR : 0.0);
+    gamma.push_back(isJkrLaw(q.law) ? q.gamma : 0.0);
     totalNormal.push_back(q.coulomb == Coulomb::TotalNormal ? 1.0 : 0.0);
     clip.push_back(q.clip ? 1.0 : 0.0);
     rescale.push_back(q.rescale ? 1.0 : 0.0);
@@ -38,7 +43,8 @@ namespace {
 /// (comOffset = 0), so the lever arms need no comOffset loads (0 + x is x: the same bits).
 /// Wall: j is a wall (evaluateHertzWallBatch): the normal, the overlap and the wall's velocity at
 /// the contact point come in the lanes, R* = r_i, and j takes no torque.
-template <bool Uniform, bool Lone, bool Wall>
+/// Jkr: some lanes have a JKR law (gamma > 0; never with Wall).
+template <bool Uniform, bool Lone, bool Wall, bool Jkr>
 [[gnu::always_inline]] inline void hertzLanes(HertzBatch& b, int n, const HertzBatchData& d, double dt) {
   const double invDt = 1.0 / dt;
   constexpr double eps = CdtRolling::cOmegaEpsilon;
@@ -47,6 +53,18 @@ template <bool Uniform, bool Lone, bool Wall>
   const double *tdrC = pc.tangentialDampRatio.data(), *muC = pc.mu.data(), *muRC = pc.muR.data();
   const double *totalC = pc.totalNormal.data(), *clipC = pc.clip.data(), *rescaleC = pc.rescale.data();
   const double* capC = pc.torqueCap.data();
+  const double* gammaC = pc.gamma.data();
+  // JKR lanes: the contact radius, by the scalar Newton iteration (its number of steps varies from
+  // lane to lane), from the overlap and R* computed as in the lane loop below (the same bits).
+  if constexpr (Jkr) {
+    for (int l = 0; l < n; ++l) {
+      const int q = Uniform ? b.p[0] : b.p[l];
+      if (!(gammaC[q] > 0.0)) continue;
+      const double ri = b.ri[l], rj = b.rj[l], rsum = ri + rj;
+      const double delta = rsum - std::sqrt(b.r2[l]), rStar = ri * rj / rsum;
+      b.jkrA[l] = jkrContactRadius(delta, JkrParams{gammaC[q], eStarC[q], rStar}, b.jkrA[l]);
+    }
+  }
   // The motion records of the lanes' spheres i and j, one row per field: v at 0, omega at 3,
   // |omega| at 6, 1/|omega| at 7.
   alignas(64) double mi[8][HertzBatch::cLanes], mj[8][HertzBatch::cLanes];
@@ -98,8 +116,19 @@ template <bool Uniform, bool Lone, bool Wall>
     const double sn = 2.0 * eStarC[q] * sqrtRd;
     const double cn = dampC[q] * std::sqrt(sn * mStar);
     const double fnRaw = fnEl - cn * vn;
-    const double fn = clipC[q] != 0.0 ? std::max(fnRaw, 0.0) : fnRaw;
+    const double fnHertz = clipC[q] != 0.0 ? std::max(fnRaw, 0.0) : fnRaw;
     const double st = 8.0 * gStarC[q] * sqrtRd;
+    // JKR (cohesion_jkr.hpp, JkrCohesion): F_JKR(a) replaces the elastic force, the damping stays,
+    // and the Coulomb limit and the rolling torque take F_rep(a). The Hertz lanes keep theirs.
+    double fnLimit = fnEl, fn = fnHertz;
+    if constexpr (Jkr) {
+      const bool jkr = gammaC[q] > 0.0;
+      const double a = jkr ? b.jkrA[l] : 0.0, a3 = a * a * a;
+      const double fJkr = -4.0 * std::sqrt(std::numbers::pi * gammaC[q] * eStarC[q] * a3) + 4.0 * eStarC[q] * a3 / (3.0 * rStar);
+      const double fRep = 4.0 * eStarC[q] * a * a * a / (3.0 * rStar);
+      fnLimit = jkr ? fRep : fnEl;
+      fn = jkr ? fJkr + (fnHertz - fnEl) : fnHertz;
+    }
 
     // Mindlin spring (tangential_mindlin.hpp): project onto the tangent plane, rescale, add vt dt.
     double xx = S[s0], xy = S[s0 + 1], xz = S[s0 + 2];
@@ -121,7 +150,7 @@ template <bool Uniform, bool Lone, bool Wall>
     // Coulomb limit, variant A (elastic F_n) or B (total F_n).
     const double ct = cn * tdrC[q];
     const double fsx = -st * xx, fsy = -st * xy, fsz = -st * xz;
-    const double limit = muC[q] * std::abs(totalC[q] != 0.0 ? fn : fnEl);
+    const double limit = muC[q] * std::abs(totalC[q] != 0.0 ? fn : fnLimit);
     const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
     const bool slide = fs2 > limit * limit;
     const double scale = limit / std::sqrt(slide ? fs2 : 1.0);
@@ -146,7 +175,7 @@ template <bool Uniform, bool Lone, bool Wall>
     const bool centredI = (oix == 0.0) & (oiy == 0.0) & (oiz == 0.0), centredJ = (ojx == 0.0) & (ojy == 0.0) & (ojz == 0.0);
     const double leverI = Lone || centredI ? ai : std::sqrt(lix * lix + liy * liy + liz * liz);
     const double leverJ = Lone || centredJ ? aj : std::sqrt(ljx * ljx + ljy * ljy + ljz * ljz);
-    const double muFn = muRC[q] * std::abs(fnEl);
+    const double muFn = muRC[q] * std::abs(fnLimit);
     const double wMagI = mi[6][l], wMagJ = Wall ? 0.0 : mj[6][l], inI = d.inertia[i], inJ = Wall ? 0.0 : d.inertia[j];
     const double wInvI = mi[7][l], wInvJ = Wall ? 0.0 : mj[7][l];  // loaded unconditionally: selects, not branches
     double magI = muFn * leverI, magJ = muFn * leverJ;
@@ -193,10 +222,24 @@ template <bool Wall>
     lone = true;
     for (int l = 0; l < n; ++l) lone &= (d.simple[b.i[l]] & (Wall ? std::uint8_t{1} : d.simple[b.j[l]])) != 0;
   }
-  if (uniform && lone) return hertzLanes<true, true, Wall>(b, n, d, dt);
-  if (uniform) return hertzLanes<true, false, Wall>(b, n, d, dt);
-  if (lone) return hertzLanes<false, true, Wall>(b, n, d, dt);
-  hertzLanes<false, false, Wall>(b, n, d, dt);
+  // JKR lanes (pairs only; the wall batch takes no JKR law).
+  bool jkr = false;
+  if constexpr (!Wall) {
+    const double* gammaC = d.params->gamma.data();
+    for (int l = 0; l < (uniform ? std::min(n, 1) : n); ++l) jkr |= gammaC[b.p[l]] > 0.0;
+  }
+  if (jkr) {
+    if constexpr (!Wall) {
+      if (uniform && lone) return hertzLanes<true, true, false, true>(b, n, d, dt);
+      if (uniform) return hertzLanes<true, false, false, true>(b, n, d, dt);
+      if (lone) return hertzLanes<false, true, false, true>(b, n, d, dt);
+      return hertzLanes<false, false, false, true>(b, n, d, dt);
+    }
+  }
+  if (uniform && lone) return hertzLanes<true, true, Wall, false>(b, n, d, dt);
+  if (uniform) return hertzLanes<true, false, Wall, false>(b, n, d, dt);
+  if (lone) return hertzLanes<false, true, Wall, false>(b, n, d, dt);
+  hertzLanes<false, false, Wall, false>(b, n, d, dt);
 }
 
 }  // namespace

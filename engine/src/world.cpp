@@ -104,7 +104,7 @@ void WorldImpl::rebuildTable() {
   table.batchable.clear();
   table.anyTypeC = table.anyJkr = false;
   for (const auto& q : table.params) {
-    table.batchable.push_back(models::batchable(q) ? 1 : 0);
+    table.batchable.push_back(models::batchable(q) ? 1 : models::jkrBatchable(q) ? 2 : 0);
     table.anyTypeC |= q.law == models::LawId::HertzEpsd || q.law == models::LawId::HertzJkrEpsd;
     table.anyJkr |= models::isJkrLaw(q.law);
   }

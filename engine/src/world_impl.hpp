@@ -19,7 +19,7 @@ struct PairTable {
   std::size_t count = 0;
   std::vector<models::PairParams> params;
   models::HertzParamColumns columns;  ///< params as columns for the batch kernel
-  std::vector<std::uint8_t> batchable;  ///< models::batchable(params[q])
+  std::vector<std::uint8_t> batchable;  ///< 1: models::batchable(params[q]), 2: models::jkrBatchable, 0: neither
   bool anyTypeC = false;                ///< a law with the type C rolling spring (PairHistory::rolling)
   bool anyJkr = false;                  ///< a JKR law (PairHistory::jkrRadius)
   /// The row-major index of the pair (a, b): params, columns and batchable.

@@ -372,3 +372,138 @@ TEST_CASE("hertz wall batch: every lane matches the scalar law with the inputs o
   CHECK(regimes.capped > 10);
   CHECK(clumps > 100);
 }
+
+TEST_CASE("hertz batch: JKR lanes match the scalar JKR law, within reach and in contact, warm and cold", "[kernel][batch][jkr]") {
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  const double dt = 2e-6;
+  // One table: the Hertz laws of paramTable() and their JKR twins (every switch, with and without
+  // type A rolling), so that a batch mixes Hertz and JKR lanes as the engine's pair loop does.
+  ParamTable pt = paramTable(rng);
+  const std::size_t nHertz = pt.params.size();
+  for (std::size_t q = 0; q < nHertz; ++q) {
+    PairParams p = pt.params[q];
+    p.law = p.law == LawId::HertzCdt ? LawId::HertzJkrCdt : LawId::HertzJkrNoRolling;
+    p.gamma = 0.5 + 10.0 * pos(rng);
+    REQUIRE(jkrBatchable(p));
+    REQUIRE(!batchable(p));
+    pt.params.push_back(p);
+  }
+  pt.columns.build(pt.params);
+  const std::vector<PairParams>& table = pt.params;
+
+  constexpr int n = HertzBatch::cLanes;
+  int checked = 0, jkrLanes = 0, beyondTouch = 0, attracting = 0, warm = 0, sliding = 0;
+  double worst = 0.0;
+  for (int round = 0; round < 30; ++round) {
+    std::vector<Sphere> sp(2 * n);
+    std::vector<ContactHistory> hist(n), histRef(n);
+    std::vector<int> param(n);
+    for (int l = 0; l < n; ++l) {
+      const auto L = static_cast<std::size_t>(l);
+      Sphere& a = sp[2 * L];
+      Sphere& b = sp[2 * L + 1];
+      a.r = 1e-3 * (1.0 + 3.0 * pos(rng));
+      b.r = 1e-3 * (1.0 + 3.0 * pos(rng));
+      // Rounds 20-29: one JKR parameter column for every lane (the kernel's Uniform path).
+      const bool jkr = round >= 20 || l % 3 != 0;
+      param[L] = round >= 20 ? static_cast<int>(nHertz) + round % static_cast<int>(nHertz)
+                             : static_cast<int>((jkr ? nHertz : 0) + (static_cast<std::size_t>(round * n + l) % nHertz));
+      const PairParams& p = table[static_cast<std::size_t>(param[L])];
+      const double rStar = a.r * b.r / (a.r + b.r);
+      const JkrParams jp{p.gamma, p.eStar, rStar};
+      // JKR lanes: a third beyond touch (delta_c < delta < 0, where only cohesion acts), the rest
+      // from light to deep contact; Hertz lanes in contact.
+      const double deltaC = jkrBreakOverlap(jp);
+      const double delta = (jkr && l % 3 == 1) ? 0.97 * deltaC * pos(rng) : (a.r + b.r) * 0.02 * pos(rng) + 1e-9;
+      const Vec3 dir = Vec3(u(rng), u(rng), u(rng)).normalized();
+      a.x = Vec3(u(rng), u(rng), u(rng)) * 0.1;
+      b.x = a.x - dir * (a.r + b.r - delta);
+      for (Sphere* s : {&a, &b}) drawMotion(*s, rng, l, (l % 4 != 0) || round >= 25);
+      hist[L].xi = drawSpring(rng, l);
+      // Warm start: the radius of a step ago, at a slightly different overlap; or none.
+      if (jkr && l % 2 == 0) hist[L].jkrRadius = jkrContactRadius(delta + 1e-3 * std::abs(deltaC) * u(rng), jp);
+      histRef[L] = hist[L];
+      jkrLanes += jkr ? 1 : 0;
+      beyondTouch += (jkr && delta < 0.0) ? 1 : 0;
+      warm += hist[L].jkrRadius > 0.0 ? 1 : 0;
+    }
+    std::vector<Vec3> X, O;
+    std::vector<SphereMotion> MO;
+    std::vector<double> R, IM, IN;
+    std::vector<std::uint8_t> SIMPLE;
+    for (const Sphere& s : sp) {
+      X.push_back(s.x);
+      MO.push_back({s.v, s.w, wMag(s), wInv(s)});
+      O.push_back(s.off);
+      R.push_back(s.r);
+      IM.push_back(s.invMass);
+      IN.push_back(s.inertia);
+      SIMPLE.push_back(s.simple ? 1 : 0);
+    }
+    HertzBatchData d;
+    d.position = X.data()->data();
+    d.motion = MO.data();
+    d.comOffset = O.data()->data();
+    d.radius = R.data();
+    d.invMass = IM.data();
+    d.inertia = IN.data();
+    d.simple = SIMPLE.data();
+    d.params = &pt.columns;
+    d.spring = hist.data()->xi.data();
+    d.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+    d.uniform = round >= 22;
+    d.allLone = round >= 27;
+    HertzBatch b;
+    const int lanes = round == 29 ? 11 : n;
+    for (int l = 0; l < lanes; ++l) {
+      b.i[l] = 2 * l;
+      b.j[l] = 2 * l + 1;
+      b.k[l] = l;
+      b.p[l] = param[static_cast<std::size_t>(l)];
+    }
+    setGeometry(b, lanes, d);
+    for (int l = 0; l < lanes; ++l) b.jkrA[l] = hist[static_cast<std::size_t>(l)].jkrRadius;
+    evaluateHertzBatch(b, lanes, d, dt);
+    for (int l = 0; l < lanes; ++l) {
+      const auto L = static_cast<std::size_t>(l);
+      const PairParams& p = table[static_cast<std::size_t>(b.p[l])];
+      const ContactOutput want = reference(p, sp[2 * L], sp[2 * L + 1], dt, histRef[L]);
+      const Vec3 wantF = want.fn * (sp[2 * L].x - sp[2 * L + 1].x).normalized() + want.ft;
+      const double fScale = 1e-12 * std::max(1.0, wantF.norm());
+      // Beyond touch the force is along the normal, and the torques (about the sphere centres,
+      // whose arm is the normal too) are rounding of |F| r: measured against that scale.
+      const double tScale = std::max(1e-15, wantF.norm() * sp[2 * L].r);
+      const double eF = relErr(Vec3(b.fx[l], b.fy[l], b.fz[l]), wantF, fScale);
+      const double eTi = relErr(Vec3(b.tix[l], b.tiy[l], b.tiz[l]), want.torqueI, tScale);
+      const double eTj = relErr(Vec3(b.tjx[l], b.tjy[l], b.tjz[l]), want.torqueJ, tScale);
+      const double eXi = relErr(Vec3(b.xix[l], b.xiy[l], b.xiz[l]), histRef[L].xi, 1e-18);
+      const double eFn = std::abs(b.fn[l] - want.fn) / std::max(std::abs(want.fn), 1e-12);
+      INFO("round " << round << " lane " << l << " law " << static_cast<int>(p.law) << " coulomb " << static_cast<int>(p.coulomb)
+                    << " clip " << p.clip << " rescale " << p.rescale << " cap " << p.torqueCap << " delta " << b.delta[l]);
+      CHECK(eF < 1e-10);
+      CHECK(eTi < 1e-10);
+      CHECK(eTj < 1e-10);
+      CHECK(eXi < 1e-10);
+      CHECK(eFn < 1e-10);
+      if (isJkrLaw(p.law)) {
+        // The radius the engine keeps for the next step's warm start.
+        CHECK(std::abs(b.jkrA[l] - histRef[L].jkrRadius) <= 1e-12 * histRef[L].jkrRadius);
+        attracting += want.fn < 0.0 ? 1 : 0;
+      }
+      const double limit = p.mu * std::abs(p.coulomb == Coulomb::TotalNormal ? want.fn : want.fnLimit);
+      sliding += (want.ft.norm() >= limit * (1.0 - 1e-9) && limit > 0.0) ? 1 : 0;
+      worst = std::max({worst, eF, eTi, eTj, eXi, eFn});
+      ++checked;
+    }
+  }
+  INFO("worst relative difference " << worst);
+  CHECK(checked == 29 * n + 11);
+  // The draw exercised the JKR regimes: cohesion alone beyond touch, net attraction, warm starts,
+  // and sliding against the F_rep limit.
+  CHECK(jkrLanes > 400);
+  CHECK(beyondTouch > 100);
+  CHECK(attracting > 100);
+  CHECK(warm > 200);
+  CHECK(sliding > 50);
+}

@@ -96,35 +96,59 @@ TEST_CASE("JKR V2 attaches only at touch and detaches below delta_c", "[engine]"
   CHECK(w.contacts().size() == 1);  // attached now
 }
 
+namespace {
+
+/// 192 soil spheres with Table 6's JKR surface energy (soil-soil and soil-wall) falling into a box.
+World cohesiveBed(int threads, MultiContact mode = MultiContact::None, JkrVersion version = JkrVersion::V1) {
+  WorldSettings s;
+  s.timeStep = 5e-6;
+  s.threads = threads;
+  s.multiContact = mode;
+  s.jkrVersion = version;
+  World w(s);
+  const MaterialId id = w.addMaterial(verify::materialE("soil", 6.552e6, 0.2, 1950));
+  InteractionParams ip = interaction(0.3, 0.5, 0.03);
+  ip.surfaceEnergy = 4.436;
+  w.setInteraction(id, id, ip);
+  verify::addBoxWalls(w, id, 0.012, false);
+  for (int k = 0; k < 12; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i)
+        w.addSphere(Vec3(0.0015 + 0.003 * i + 0.0002 * (k % 3), 0.0015 + 0.003 * j + 0.0001 * (k % 2), 0.0013 + 0.0026 * k), 0.0012, id);
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("JKR sphere pairs through the batch kernel follow the scalar contact path to the bit", "[engine]") {
+  // With multi-contact weights on, every pair takes the scalar path (spherePair, evaluateContact);
+  // between lone spheres the weight is 1, so the physics is the same and the bits must be too.
+  // The walls are JKR as well (the scalar path in both runs). The bed touches down, compacts and
+  // its cohesive contacts reach beyond touch: V1, and V2 with its touch hysteresis.
+  for (const JkrVersion version : {JkrVersion::V1, JkrVersion::V2}) {
+    INFO("JKR version " << (version == JkrVersion::V1 ? 1 : 2));
+    World batched = cohesiveBed(1, MultiContact::None, version);
+    World scalar = cohesiveBed(1, MultiContact::Average, version);
+    REQUIRE(batched.steps(24000));
+    REQUIRE(scalar.steps(24000));
+    CHECK(batched.activeContactCount() > 150);
+    CHECK(verify::differingWords(verify::stateWords(batched), verify::stateWords(scalar)) == 0.0);
+  }
+}
+
 TEST_CASE("A cohesive bed restarts from a checkpoint to the same bits as an uninterrupted run", "[engine]") {
-  // 192 soil spheres with Table 6's JKR surface energy falling into a box: every JKR contact
-  // starts its contact-radius solve from the last step's radius (the history column that the
-  // checkpoint must carry: without it the restart would cold-start and differ in the last bits).
-  auto bed = [](int threads) {
-    WorldSettings s;
-    s.timeStep = 5e-6;
-    s.threads = threads;
-    World w(s);
-    const MaterialId id = w.addMaterial(verify::materialE("soil", 6.552e6, 0.2, 1950));
-    InteractionParams ip = interaction(0.3, 0.5, 0.03);
-    ip.surfaceEnergy = 4.436;
-    w.setInteraction(id, id, ip);
-    verify::addBoxWalls(w, id, 0.012, false);
-    for (int k = 0; k < 12; ++k)
-      for (int j = 0; j < 4; ++j)
-        for (int i = 0; i < 4; ++i)
-          w.addSphere(Vec3(0.0015 + 0.003 * i + 0.0002 * (k % 3), 0.0015 + 0.003 * j + 0.0001 * (k % 2), 0.0013 + 0.0026 * k), 0.0012, id);
-    return w;
-  };
+  // Every JKR contact starts its contact-radius solve from the last step's radius (the history
+  // column that the checkpoint must carry: without it the restart would cold-start and differ in
+  // the last bits).
   const std::string path = (std::filesystem::temp_directory_path() / "seedlab_jkr_bed.ckpt").string();
-  World a = bed(1);
+  World a = cohesiveBed(1);
   REQUIRE(a.steps(20000));               // 0.1 s: the bed has touched down
   REQUIRE(a.activeContactCount() > 150);
   REQUIRE(a.saveCheckpoint(path));
   REQUIRE(a.steps(3000));
   for (const int threads : {1, 2}) {
     INFO(threads << " thread(s) after the restart");
-    World b = bed(threads);
+    World b = cohesiveBed(threads);
     REQUIRE(b.loadCheckpoint(path));
     REQUIRE(b.steps(3000));
     CHECK(verify::differingWords(verify::stateWords(b), verify::stateWords(a)) == 0.0);
