@@ -38,6 +38,74 @@ void HertzParamColumns::build(const std::vector<PairParams>& params) {
 
 namespace {
 
+/// The JKR lanes' contact radii (b.jkrA: in, the warm starts; out, the radii), lane by lane the
+/// iteration of models::jkrContactRadius: the same operations in the same order, its branches as
+/// selects, all lanes stepping together until the last has stopped. The overlap and R* are computed
+/// as in the lane loop. Cold starts (a cube root) are set lane by lane; a lane whose iterates pass
+/// the turning point calls jkrContactRadius, which throws its error.
+template <bool Uniform>
+[[gnu::always_inline]] inline void jkrRadii(HertzBatch& b, int n, const double* gammaC, const double* eStarC) {
+  constexpr int cLanes = HertzBatch::cLanes;
+  alignas(64) double x[cLanes], cr[cLanes], rd[cLanes], live[cLanes], deltaL[cLanes], rStarL[cLanes];
+  const int q0 = b.p[0];
+  double cold = 0.0;
+#pragma omp simd reduction(+ : cold)
+  for (int l = 0; l < n; ++l) {
+    const int q = Uniform ? q0 : b.p[l];
+    const double gamma = gammaC[q], eStar = eStarC[q];
+    const double ri = b.ri[l], rj = b.rj[l], rsum = ri + rj;
+    const double delta = rsum - std::sqrt(b.r2[l]), rStar = ri * rj / rsum;
+    // R* f and R* f' of jkrContactRadius: f(x) = x^4 - c R* x - R* delta.
+    const double c = std::sqrt(4.0 * std::numbers::pi * gamma / eStar) * rStar, d = rStar * delta;
+    const double start = b.jkrA[l];
+    const double x0 = std::sqrt(start), x02 = x0 * x0;
+    const double f0 = x02 * x02 - c * x0 - d, df0 = 4.0 * x0 * x0 * x0 - c;
+    const double warm = !(df0 > 0.0) ? 0.0 : (f0 < 0.0 ? x0 - f0 / df0 : x0);
+    const bool jkr = gamma > 0.0;
+    x[l] = start > 0.0 ? warm : 0.0;
+    cr[l] = c, rd[l] = d, deltaL[l] = delta, rStarL[l] = rStar;
+    live[l] = jkr ? 1.0 : 0.0;
+    cold += (jkr && !(x[l] > 0.0)) ? 1.0 : 0.0;
+  }
+  if (cold > 0.0) {
+    for (int l = 0; l < n; ++l) {
+      if (live[l] == 0.0 || x[l] > 0.0) continue;
+      const int q = Uniform ? q0 : b.p[l];
+      const JkrParams jp{gammaC[q], eStarC[q], rStarL[l]};
+      x[l] = std::sqrt(std::sqrt(rStarL[l] * std::max(deltaL[l], 0.0)) + jkrTouchRadius(jp));
+    }
+  }
+  for (int it = 0; it < 200; ++it) {  // jkrContactRadius's cMaxIterations
+    double moving = 0.0, bad = 0.0;
+#pragma omp simd reduction(+ : moving, bad)
+    for (int l = 0; l < n; ++l) {
+      const double xl = x[l], x2 = xl * xl;
+      const double fx = x2 * x2 - cr[l] * xl - rd[l], dx = 4.0 * xl * xl * xl - cr[l];
+      const bool on = live[l] != 0.0;
+      const bool done = !(fx > 0.0);
+      const bool pastTurn = !done && !(dx > 0.0);
+      const double next = xl - fx / dx;
+      const bool step = on && !done && !pastTurn && next < xl;
+      const bool small = xl - next < 1e-9 * xl;
+      x[l] = step ? next : xl;
+      live[l] = (step && !small) ? 1.0 : 0.0;
+      moving += (step && !small) ? 1.0 : 0.0;
+      bad += (on && pastTurn) ? 1.0 : 0.0;
+    }
+    if (bad > 0.0) {
+      for (int l = 0; l < n; ++l) {
+        const int q = Uniform ? q0 : b.p[l];
+        if (gammaC[q] > 0.0) (void)jkrContactRadius(deltaL[l], JkrParams{gammaC[q], eStarC[q], rStarL[l]}, b.jkrA[l]);  // throws
+      }
+    }
+    if (moving == 0.0) break;
+  }
+  for (int l = 0; l < n; ++l) {
+    const int q = Uniform ? q0 : b.p[l];
+    if (gammaC[q] > 0.0) b.jkrA[l] = x[l] * x[l];
+  }
+}
+
 /// The lane loop. Uniform: every lane has the parameters of lane 0 (one material pair, the common
 /// case), so they are loaded once instead of gathered per lane. Lone: every sphere is a lone sphere
 /// (comOffset = 0), so the lever arms need no comOffset loads (0 + x is x: the same bits).
@@ -54,17 +122,7 @@ template <bool Uniform, bool Lone, bool Wall, bool Jkr>
   const double *totalC = pc.totalNormal.data(), *clipC = pc.clip.data(), *rescaleC = pc.rescale.data();
   const double* capC = pc.torqueCap.data();
   const double* gammaC = pc.gamma.data();
-  // JKR lanes: the contact radius, by the scalar Newton iteration (its number of steps varies from
-  // lane to lane), from the overlap and R* computed as in the lane loop below (the same bits).
-  if constexpr (Jkr) {
-    for (int l = 0; l < n; ++l) {
-      const int q = Uniform ? b.p[0] : b.p[l];
-      if (!(gammaC[q] > 0.0)) continue;
-      const double ri = b.ri[l], rj = b.rj[l], rsum = ri + rj;
-      const double delta = rsum - std::sqrt(b.r2[l]), rStar = ri * rj / rsum;
-      b.jkrA[l] = jkrContactRadius(delta, JkrParams{gammaC[q], eStarC[q], rStar}, b.jkrA[l]);
-    }
-  }
+  if constexpr (Jkr) jkrRadii<Uniform>(b, n, gammaC, eStarC);
   // The motion records of the lanes' spheres i and j, one row per field: v at 0, omega at 3,
   // |omega| at 6, 1/|omega| at 7.
   alignas(64) double mi[8][HertzBatch::cLanes], mj[8][HertzBatch::cLanes];

@@ -32,10 +32,18 @@ Quat addScaled(const Quat& q, const Vec3& w, double h) {
 
 }  // namespace
 
-Vec3 angularVelocityFromMomentum(const Quat& q, const Vec3& inertia, const Vec3& L) {
-  const Mat3 R = q.toRotationMatrix();
+namespace {
+
+/// omega = R I^-1 R^T L, R the body's rotation matrix (principal frame -> world).
+Vec3 angularVelocityFromMomentum(const Mat3& R, const Vec3& inertia, const Vec3& L) {
   const Vec3 lb = R.transpose() * L;
   return R * Vec3(lb.x() / inertia.x(), lb.y() / inertia.y(), lb.z() / inertia.z());
+}
+
+}  // namespace
+
+Vec3 angularVelocityFromMomentum(const Quat& q, const Vec3& inertia, const Vec3& L) {
+  return angularVelocityFromMomentum(q.toRotationMatrix(), inertia, L);
 }
 
 Quat richardsonUpdate(const Quat& q, const Vec3& inertia, const Vec3& L, double dt) {
@@ -52,8 +60,9 @@ Quat richardsonUpdate(const Quat& q, const Vec3& inertia, const Vec3& L, double 
 
 namespace {
 
-/// Element spheres of body k follow it.
-inline void moveSpheres(const BodyStore& b, SphereStore& s, std::size_t k) {
+/// Element spheres of body k follow it; R: its orientation's rotation matrix (not read for a
+/// simple body).
+inline void moveSpheres(const BodyStore& b, SphereStore& s, std::size_t k, const Mat3& R) {
   const auto first = static_cast<std::size_t>(b.firstSphere[k]);
   const double wmag = b.angularVelocity[k].norm();
   const double winv = models::CdtRolling::inverseSpin(wmag);
@@ -62,13 +71,16 @@ inline void moveSpheres(const BodyStore& b, SphereStore& s, std::size_t k) {
     s.motion[first] = {b.velocity[k], b.angularVelocity[k], wmag, winv};
     return;
   }
-  const Mat3 R = b.orientation[k].toRotationMatrix();
   for (std::size_t e = first; e < first + static_cast<std::size_t>(b.sphereCount[k]); ++e) {
     const Vec3 off = R * s.localOffset[e];
     s.comOffset[e] = off;
     s.position[e] = b.position[k] + off;
     s.motion[e] = {b.velocity[k] + b.angularVelocity[k].cross(off), b.angularVelocity[k], wmag, winv};
   }
+}
+
+inline void moveSpheres(const BodyStore& b, SphereStore& s, std::size_t k) {
+  moveSpheres(b, s, k, b.simple[k] ? Mat3(Mat3::Identity()) : Mat3(b.orientation[k].toRotationMatrix()));
 }
 
 // Lone spheres, the bulk of every bed, go through vectorised chunk kernels: doubles only in the
@@ -288,6 +300,128 @@ bool isContiguous(const BodyStore& b, std::size_t k0, int m, const std::vector<K
   return kept.empty() && b.firstSphere[k0 + static_cast<std::size_t>(m) - 1] - b.firstSphere[k0] == m - 1;
 }
 
+// Clumps go through lanes too: the kicks, the drift, Richardson's rotation update and omega, for
+// up to cClumpLanes bodies at once. The arithmetic is Eigen's, written out in its order (the SSE2
+// quaternion product, Vector4d's pairwise squared norm, the coefficient order of its 3x3 products),
+// so the lanes give the bits of kick(), richardsonUpdate() and angularVelocityFromMomentum();
+// tests/engine/integrate_test.cpp checks them against those functions.
+namespace lanes {
+
+/// A quaternion as its coefficients x, y, z, w; a vector; a matrix R_ij at a[3 i + j]. Plain
+/// members, no indexed loops: the lane loop keeps them in registers.
+struct Q {
+  double x, y, z, w;
+};
+struct V {
+  double x, y, z;
+};
+struct M {
+  double a0, a1, a2, a3, a4, a5, a6, a7, a8;
+};
+
+/// Quaternion::toRotationMatrix().
+[[gnu::always_inline]] inline M rotation(const Q& q) {
+  const double tx = 2.0 * q.x, ty = 2.0 * q.y, tz = 2.0 * q.z;
+  const double twx = tx * q.w, twy = ty * q.w, twz = tz * q.w;
+  const double txx = tx * q.x, txy = ty * q.x, txz = tz * q.x, tyy = ty * q.y, tyz = tz * q.y, tzz = tz * q.z;
+  return M{1.0 - (tyy + tzz), txy - twz, txz + twy, txy + twz, 1.0 - (txx + tzz), tyz - twx, txz - twy, tyz + twx, 1.0 - (txx + tyy)};
+}
+
+/// a * b as Eigen's SSE2 quat_product sums it.
+[[gnu::always_inline]] inline Q product(const Q& a, const Q& b) {
+  return Q{(a.w * b.x + a.y * b.z) - (a.z * b.y - a.x * b.w), (a.w * b.y + a.y * b.w) + (a.z * b.x - a.x * b.z),
+           (a.w * b.z - a.y * b.x) + (a.z * b.w + a.x * b.y), (a.w * b.w - a.y * b.y) - (a.z * b.z + a.x * b.x)};
+}
+
+/// Quaternion::normalize(): the squared norm in packets (x, y) + (z, w), then a division by the norm.
+[[gnu::always_inline]] inline Q normalized(const Q& q) {
+  const double n2 = (q.x * q.x + q.z * q.z) + (q.y * q.y + q.w * q.w);
+  const bool positive = n2 > 0.0;
+  const double n = std::sqrt(positive ? n2 : 1.0);
+  return Q{positive ? q.x / n : q.x, positive ? q.y / n : q.y, positive ? q.z / n : q.z, positive ? q.w / n : q.w};
+}
+
+/// addScaled(): q + h/2 (0, w) (x) q, normalised.
+[[gnu::always_inline]] inline Q addScaled(const Q& q, const V& w, double h) {
+  const Q d = product(Q{w.x, w.y, w.z, 0.0}, q);
+  const double c = 0.5 * h;
+  return normalized(Q{q.x + c * d.x, q.y + c * d.y, q.z + c * d.z, q.w + c * d.w});
+}
+
+/// angularVelocityFromMomentum() with R = rotation(q): R^T L summed in order; R u with rows 0 and 1
+/// in order and row 2 as a0 + (a1 + a2), as Eigen's product evaluates a Vector3d.
+[[gnu::always_inline]] inline V omega(const M& R, const V& I, const V& L) {
+  const double ux = ((R.a0 * L.x + R.a3 * L.y) + R.a6 * L.z) / I.x;
+  const double uy = ((R.a1 * L.x + R.a4 * L.y) + R.a7 * L.z) / I.y;
+  const double uz = ((R.a2 * L.x + R.a5 * L.y) + R.a8 * L.z) / I.z;
+  return V{(R.a0 * ux + R.a1 * uy) + R.a2 * uz, (R.a3 * ux + R.a4 * uy) + R.a5 * uz, R.a6 * ux + (R.a7 * uy + R.a8 * uz)};
+}
+
+/// richardsonUpdate().
+[[gnu::always_inline]] inline Q richardson(const Q& q, const V& I, const V& L, double dt) {
+  const V w = omega(rotation(q), I, L);
+  const Q full = addScaled(q, w, dt);
+  Q half = addScaled(q, w, 0.5 * dt);
+  const V wh = omega(rotation(half), I, L);
+  half = addScaled(half, wh, 0.5 * dt);
+  return normalized(Q{2.0 * half.x - full.x, 2.0 * half.y - full.y, 2.0 * half.z - full.z, 2.0 * half.w - full.w});
+}
+
+}  // namespace lanes
+
+constexpr int cClumpLanes = 32;
+
+/// The clump bodies of one lane batch, one row per component.
+struct ClumpLanes {
+  alignas(64) double x[3][cClumpLanes], v[3][cClumpLanes], l[3][cClumpLanes], f[3][cClumpLanes], t[3][cClumpLanes];
+  alignas(64) double q[4][cClumpLanes], in[3][cClumpLanes], m[cClumpLanes];
+  alignas(64) double w[3][cClumpLanes], r[9][cClumpLanes];  ///< out: omega, the rotation matrix (R_ij at 3 i + j)
+};
+
+/// The first half for lanes [0, n) of c (Pending: the previous step's second half kick first, as
+/// integrateFirstHalf() does for a clump). Returns whether every lane's kicked state and position
+/// passed the checks of kickedStateOk() and integrateFirstHalf().
+template <bool Pending>
+[[gnu::always_inline]] inline bool clumpFirstHalfT(ClumpLanes& c, int n, const Vec3& g, double dt, double v2max) {
+  const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
+  double bad = 0.0;
+#pragma omp simd reduction(+ : bad)
+  for (int k = 0; k < n; ++k) {
+    double vx = c.v[0][k], vy = c.v[1][k], vz = c.v[2][k], lx = c.l[0][k], ly = c.l[1][k], lz = c.l[2][k];
+    const double m = c.m[k];
+    const double ax = c.f[0][k] / m + gx, ay = c.f[1][k] / m + gy, az = c.f[2][k] / m + gz;
+    if constexpr (Pending) {
+      vx = vx + h * ax, vy = vy + h * ay, vz = vz + h * az;
+      lx = lx + h * c.t[0][k], ly = ly + h * c.t[1][k], lz = lz + h * c.t[2][k];
+      const double v2 = vx * vx + vy * vy + vz * vz, l2 = lx * lx + ly * ly + lz * lz;
+      bad += (!(v2 <= v2max) || !(l2 < 1e300)) ? 1.0 : 0.0;
+    }
+    vx = vx + h * ax, vy = vy + h * ay, vz = vz + h * az;
+    lx = lx + h * c.t[0][k], ly = ly + h * c.t[1][k], lz = lz + h * c.t[2][k];
+    const double px = c.x[0][k] + dt * vx, py = c.x[1][k] + dt * vy, pz = c.x[2][k] + dt * vz;
+    bad += !(px * px + py * py + pz * pz < 1e300) ? 1.0 : 0.0;
+    const lanes::V I{c.in[0][k], c.in[1][k], c.in[2][k]}, L{lx, ly, lz};
+    const lanes::Q q = lanes::richardson(lanes::Q{c.q[0][k], c.q[1][k], c.q[2][k], c.q[3][k]}, I, L, dt);
+    const lanes::M R = lanes::rotation(q);
+    const lanes::V w = lanes::omega(R, I, L);
+    c.v[0][k] = vx, c.v[1][k] = vy, c.v[2][k] = vz;
+    c.l[0][k] = lx, c.l[1][k] = ly, c.l[2][k] = lz;
+    c.x[0][k] = px, c.x[1][k] = py, c.x[2][k] = pz;
+    c.q[0][k] = q.x, c.q[1][k] = q.y, c.q[2][k] = q.z, c.q[3][k] = q.w;
+    c.w[0][k] = w.x, c.w[1][k] = w.y, c.w[2][k] = w.z;
+    c.r[0][k] = R.a0, c.r[1][k] = R.a1, c.r[2][k] = R.a2, c.r[3][k] = R.a3, c.r[4][k] = R.a4;
+    c.r[5][k] = R.a5, c.r[6][k] = R.a6, c.r[7][k] = R.a7, c.r[8][k] = R.a8;
+  }
+  return bad == 0.0;
+}
+
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+bool clumpFirstHalf(ClumpLanes& c, int n, bool pending, const Vec3& g, double dt, double v2max) {
+  return pending ? clumpFirstHalfT<true>(c, n, g, dt, v2max) : clumpFirstHalfT<false>(c, n, g, dt, v2max);
+}
+
 /// Half kick of a clump k: V += h (F/m + g), L += h T.
 void kick(BodyStore& b, std::size_t k, double h, const Vec3& g) {
   b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
@@ -324,7 +458,6 @@ bool forChunks(const BodyStore& b, const SphereStore& s, int threads, F&& f) {
 }  // namespace
 
 bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, bool pendingKick, double maxSpeed, bool streamRecords) {
-  const double h = 0.5 * dt;
   const double v2max = maxSpeed * maxSpeed;
   return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
     bool ok = true;
@@ -333,21 +466,40 @@ bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, 
       ok = firstHalfLone(b, s, k0, m, contiguous, pendingKick, lone, g, dt, v2max, streamRecords);
       putBack(b, s, kept);
     }
+    // The moving clumps (pending: the second half without omega, which the first half sets again
+    // before anything reads it), in lane batches; then their element spheres.
+    thread_local ClumpLanes c;
+    std::size_t bodies[cClumpLanes];
+    int n = 0;
+    auto run = [&] {
+      if (!clumpFirstHalf(c, n, pendingKick, g, dt, v2max)) ok = false;
+      for (int e = 0; e < n; ++e) {
+        const std::size_t k = bodies[e];
+        b.position[k] = Vec3(c.x[0][e], c.x[1][e], c.x[2][e]);
+        b.velocity[k] = Vec3(c.v[0][e], c.v[1][e], c.v[2][e]);
+        b.angularMomentum[k] = Vec3(c.l[0][e], c.l[1][e], c.l[2][e]);
+        b.orientation[k].coeffs() = Eigen::Vector4d(c.q[0][e], c.q[1][e], c.q[2][e], c.q[3][e]);
+        b.angularVelocity[k] = Vec3(c.w[0][e], c.w[1][e], c.w[2][e]);
+        Mat3 R;
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) R(i, j) = c.r[3 * i + j][e];
+        moveSpheres(b, s, k, R);
+      }
+      n = 0;
+    };
     for (const Kept& o : kept) {
       const std::size_t k = o.body;
       if (b.fixed[k]) continue;
-      if (pendingKick) {
-        // The second half without omega, which the first half sets again before anything reads it.
-        kick(b, k, h, g);
-        if (!kickedStateOk(b, k, v2max)) ok = false;
+      bodies[n] = k;
+      for (int d = 0; d < 3; ++d) {
+        c.x[d][n] = b.position[k][d], c.v[d][n] = b.velocity[k][d], c.l[d][n] = b.angularMomentum[k][d];
+        c.f[d][n] = b.force[k][d], c.t[d][n] = b.torque[k][d], c.in[d][n] = b.inertia[k][d];
       }
-      kick(b, k, h, g);
-      b.position[k] += dt * b.velocity[k];
-      b.orientation[k] = richardsonUpdate(b.orientation[k], b.inertia[k], b.angularMomentum[k], dt);
-      b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
-      moveSpheres(b, s, k);
-      if (!(b.position[k].squaredNorm() < 1e300)) ok = false;
+      for (int d = 0; d < 4; ++d) c.q[d][n] = b.orientation[k].coeffs()[d];
+      c.m[n] = b.mass[k];
+      if (++n == cClumpLanes) run();
     }
+    if (n > 0) run();
     return ok;
   });
 }
