@@ -379,8 +379,8 @@ struct ClumpLanes {
 };
 
 /// The first half for lanes [0, n) of c (Pending: the previous step's second half kick first, as
-/// integrateFirstHalf() does for a clump). Returns whether every lane's kicked state and position
-/// passed the checks of kickedStateOk() and integrateFirstHalf().
+/// integrateFirstHalf() does for a clump). Returns whether every lane's kicked velocity and angular
+/// momentum are finite, its speed at most sqrt(v2max), and its new position finite.
 template <bool Pending>
 [[gnu::always_inline]] inline bool clumpFirstHalfT(ClumpLanes& c, int n, const Vec3& g, double dt, double v2max) {
   const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
@@ -422,16 +422,59 @@ bool clumpFirstHalf(ClumpLanes& c, int n, bool pending, const Vec3& g, double dt
   return pending ? clumpFirstHalfT<true>(c, n, g, dt, v2max) : clumpFirstHalfT<false>(c, n, g, dt, v2max);
 }
 
-/// Half kick of a clump k: V += h (F/m + g), L += h T.
-void kick(BodyStore& b, std::size_t k, double h, const Vec3& g) {
-  b.velocity[k] += h * (b.force[k] / b.mass[k] + g);
-  b.angularMomentum[k] += h * b.torque[k];
+/// The second half for lanes [0, n) of c: the kick V += h (F/m + g), L += h T, and omega from L
+/// (c.x, c.q and c.r are not written). Returns whether every lane's velocity and angular momentum
+/// are finite and its speed at most sqrt(v2max).
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+bool clumpSecondHalf(ClumpLanes& c, int n, const Vec3& g, double dt, double v2max) {
+  const double h = 0.5 * dt, gx = g.x(), gy = g.y(), gz = g.z();
+  double bad = 0.0;
+#pragma omp simd reduction(+ : bad)
+  for (int k = 0; k < n; ++k) {
+    const double m = c.m[k];
+    const double vx = c.v[0][k] + h * (c.f[0][k] / m + gx), vy = c.v[1][k] + h * (c.f[1][k] / m + gy), vz = c.v[2][k] + h * (c.f[2][k] / m + gz);
+    const double lx = c.l[0][k] + h * c.t[0][k], ly = c.l[1][k] + h * c.t[1][k], lz = c.l[2][k] + h * c.t[2][k];
+    const double v2 = vx * vx + vy * vy + vz * vz, l2 = lx * lx + ly * ly + lz * lz;
+    bad += (!(v2 <= v2max) || !(l2 < 1e300)) ? 1.0 : 0.0;
+    const lanes::V w = lanes::omega(lanes::rotation(lanes::Q{c.q[0][k], c.q[1][k], c.q[2][k], c.q[3][k]}), lanes::V{c.in[0][k], c.in[1][k], c.in[2][k]},
+                                    lanes::V{lx, ly, lz});
+    c.v[0][k] = vx, c.v[1][k] = vy, c.v[2][k] = vz;
+    c.l[0][k] = lx, c.l[1][k] = ly, c.l[2][k] = lz;
+    c.w[0][k] = w.x, c.w[1][k] = w.y, c.w[2][k] = w.z;
+  }
+  return bad == 0.0;
 }
 
-/// Body k's velocity and angular momentum after the second half kick are finite and its speed is
-/// at most sqrt(v2max). (NaN fails every comparison, so !(x <= limit) also catches it.)
-bool kickedStateOk(const BodyStore& b, std::size_t k, double v2max) {
-  return b.velocity[k].squaredNorm() <= v2max && b.angularMomentum[k].squaredNorm() < 1e300;
+/// Runs `kernel` over the moving bodies of `kept` in lane batches of ClumpLanes: gathers each
+/// batch, calls kernel(c, n) (false: a check failed), then store(c, e, body) for every lane.
+/// Returns whether every kernel call returned true.
+template <class Kernel, class Store>
+bool forClumpLanes(const BodyStore& b, const std::vector<Kept>& kept, Kernel&& kernel, Store&& store) {
+  thread_local ClumpLanes c;
+  std::size_t bodies[cClumpLanes];
+  int n = 0;
+  bool ok = true;
+  auto run = [&] {
+    if (!kernel(c, n)) ok = false;
+    for (int e = 0; e < n; ++e) store(c, e, bodies[e]);
+    n = 0;
+  };
+  for (const Kept& o : kept) {
+    const std::size_t k = o.body;
+    if (b.fixed[k]) continue;
+    bodies[n] = k;
+    for (int d = 0; d < 3; ++d) {
+      c.x[d][n] = b.position[k][d], c.v[d][n] = b.velocity[k][d], c.l[d][n] = b.angularMomentum[k][d];
+      c.f[d][n] = b.force[k][d], c.t[d][n] = b.torque[k][d], c.in[d][n] = b.inertia[k][d];
+    }
+    for (int d = 0; d < 4; ++d) c.q[d][n] = b.orientation[k].coeffs()[d];
+    c.m[n] = b.mass[k];
+    if (++n == cClumpLanes) run();
+  }
+  if (n > 0) run();
+  return ok;
 }
 
 /// Runs f(k0, m, lone, kept) for every chunk of bodies [k0, k0 + m), the chunks spread over the
@@ -468,44 +511,24 @@ bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, 
     }
     // The moving clumps (pending: the second half without omega, which the first half sets again
     // before anything reads it), in lane batches; then their element spheres.
-    thread_local ClumpLanes c;
-    std::size_t bodies[cClumpLanes];
-    int n = 0;
-    auto run = [&] {
-      if (!clumpFirstHalf(c, n, pendingKick, g, dt, v2max)) ok = false;
-      for (int e = 0; e < n; ++e) {
-        const std::size_t k = bodies[e];
-        b.position[k] = Vec3(c.x[0][e], c.x[1][e], c.x[2][e]);
-        b.velocity[k] = Vec3(c.v[0][e], c.v[1][e], c.v[2][e]);
-        b.angularMomentum[k] = Vec3(c.l[0][e], c.l[1][e], c.l[2][e]);
-        b.orientation[k].coeffs() = Eigen::Vector4d(c.q[0][e], c.q[1][e], c.q[2][e], c.q[3][e]);
-        b.angularVelocity[k] = Vec3(c.w[0][e], c.w[1][e], c.w[2][e]);
-        Mat3 R;
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) R(i, j) = c.r[3 * i + j][e];
-        moveSpheres(b, s, k, R);
-      }
-      n = 0;
-    };
-    for (const Kept& o : kept) {
-      const std::size_t k = o.body;
-      if (b.fixed[k]) continue;
-      bodies[n] = k;
-      for (int d = 0; d < 3; ++d) {
-        c.x[d][n] = b.position[k][d], c.v[d][n] = b.velocity[k][d], c.l[d][n] = b.angularMomentum[k][d];
-        c.f[d][n] = b.force[k][d], c.t[d][n] = b.torque[k][d], c.in[d][n] = b.inertia[k][d];
-      }
-      for (int d = 0; d < 4; ++d) c.q[d][n] = b.orientation[k].coeffs()[d];
-      c.m[n] = b.mass[k];
-      if (++n == cClumpLanes) run();
-    }
-    if (n > 0) run();
-    return ok;
+    const bool clumpsOk = forClumpLanes(
+        b, kept, [&](ClumpLanes& c, int n) { return clumpFirstHalf(c, n, pendingKick, g, dt, v2max); },
+        [&](const ClumpLanes& c, int e, std::size_t k) {
+          b.position[k] = Vec3(c.x[0][e], c.x[1][e], c.x[2][e]);
+          b.velocity[k] = Vec3(c.v[0][e], c.v[1][e], c.v[2][e]);
+          b.angularMomentum[k] = Vec3(c.l[0][e], c.l[1][e], c.l[2][e]);
+          b.orientation[k].coeffs() = Eigen::Vector4d(c.q[0][e], c.q[1][e], c.q[2][e], c.q[3][e]);
+          b.angularVelocity[k] = Vec3(c.w[0][e], c.w[1][e], c.w[2][e]);
+          Mat3 R;
+          for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) R(i, j) = c.r[3 * i + j][e];
+          moveSpheres(b, s, k, R);
+        });
+    return ok && clumpsOk;
   });
 }
 
 bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, double maxSpeed) {
-  const double h = 0.5 * dt;
   const double v2max = maxSpeed * maxSpeed;
   return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
     bool ok = true;
@@ -514,14 +537,14 @@ bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt,
       ok = secondHalfLone(b, SI, k0, m, lone, g, dt, v2max);
       putBack(b, s, kept);
     }
-    for (const Kept& o : kept) {
-      const std::size_t k = o.body;
-      if (b.fixed[k]) continue;
-      kick(b, k, h, g);
-      b.angularVelocity[k] = angularVelocityFromMomentum(b.orientation[k], b.inertia[k], b.angularMomentum[k]);
-      if (!kickedStateOk(b, k, v2max)) ok = false;
-    }
-    return ok;
+    const bool clumpsOk = forClumpLanes(
+        b, kept, [&](ClumpLanes& c, int n) { return clumpSecondHalf(c, n, g, dt, v2max); },
+        [&](const ClumpLanes& c, int e, std::size_t k) {
+          b.velocity[k] = Vec3(c.v[0][e], c.v[1][e], c.v[2][e]);
+          b.angularMomentum[k] = Vec3(c.l[0][e], c.l[1][e], c.l[2][e]);
+          b.angularVelocity[k] = Vec3(c.w[0][e], c.w[1][e], c.w[2][e]);
+        });
+    return ok && clumpsOk;
   });
 }
 

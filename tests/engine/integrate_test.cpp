@@ -100,3 +100,42 @@ TEST_CASE("clump lanes of the first half give the bits of the scalar kick, Richa
       CHECK(mismatched == 0);
     }
 }
+
+TEST_CASE("clump lanes of the second half give the bits of the scalar kick and omega", "[engine][integrate]") {
+  const Vec3 g(0.0, 0.0, -9.81);
+  const double dt = 5e-6, h = 0.5 * dt;
+  for (const int threads : {1, 2}) {
+    INFO(threads << " thread(s)");
+    BodyStore b;
+    SphereStore s;
+    randomBodies(b, s, 9000, 7);
+    const BodyStore before = b;
+    REQUIRE(integrateSecondHalf(b, s, g, dt, threads, 1e3));
+    int clumps = 0, mismatched = 0;
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      if (before.fixed[k] || before.simple[k]) continue;
+      ++clumps;
+      const Vec3 v = before.velocity[k] + h * (before.force[k] / before.mass[k] + g);
+      const Vec3 l = before.angularMomentum[k] + h * before.torque[k];
+      const Vec3 w = angularVelocityFromMomentum(before.orientation[k], before.inertia[k], l);
+      const bool same = sameBits(b.velocity[k], v) && sameBits(b.angularMomentum[k], l) && sameBits(b.angularVelocity[k], w) &&
+                        sameBits(b.position[k], before.position[k]);
+      mismatched += same ? 0 : 1;
+    }
+    CHECK(clumps > 6000);
+    CHECK(mismatched == 0);
+  }
+}
+
+TEST_CASE("a clump whose kick leaves it too fast fails the step's check in its lane", "[engine][integrate]") {
+  BodyStore b;
+  SphereStore s;
+  randomBodies(b, s, 200, 3);
+  std::size_t k = 0;
+  while (b.simple[k] || b.fixed[k]) ++k;
+  b.velocity[k] = Vec3(50.0, 0.0, 0.0);  // above the 10 m/s limit below; every other body is slower
+  CHECK_FALSE(integrateSecondHalf(b, s, Vec3::Zero(), 5e-6, 1, 10.0));
+  b.position[k] = Vec3(std::nan(""), 0.0, 0.0);
+  b.velocity[k] = Vec3::Zero();
+  CHECK_FALSE(integrateFirstHalf(b, s, Vec3::Zero(), 5e-6, 1, false, 10.0));
+}
