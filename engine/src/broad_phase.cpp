@@ -181,4 +181,18 @@ void updateWallCandidates(const SphereStore& s, const BodyStore& bodies, const s
   }
 }
 
+void updateWallTriangles(const std::vector<Vec3>& positionAtBuild, const SphereStore& spheres, const std::vector<WallData>& walls,
+                         double skin, double reach, WallPairList& wp) {
+  wp.triStart.assign(wp.size() + 1, 0);
+  wp.tri.clear();
+  for (std::size_t e = 0; e < wp.size(); ++e) {
+    const auto si = static_cast<std::size_t>(wp.sphere[e]);
+    const WallData& wall = walls[static_cast<std::size_t>(wp.wall[e])];
+    // A relative margin of 1e-9 over the bound covers the rounding of the displacement sums.
+    if (wall.kind == WallKind::Mesh)
+      meshTriangles(wall, wall.poseAtBuild, positionAtBuild[si], (spheres.radius[si] + reach + skin) * (1.0 + 1e-9), wp.tri);
+    wp.triStart[e + 1] = static_cast<std::int32_t>(wp.tri.size() / 3);
+  }
+}
+
 }  // namespace dem

@@ -20,4 +20,11 @@ void updateBroadPhase(const SphereStore& spheres, const BodyStore& bodies, doubl
 void updateWallCandidates(const SphereStore& spheres, const BodyStore& bodies, const std::vector<WallData>& walls,
                           double skin, double reach, int threads, WallPairList& wallPairs);
 
+/// Fills wallPairs.triStart and .tri (the mesh entries' candidate triangles) from the sphere
+/// positions and the wall poses at the last rebuild (`positionAtBuild`, WallData::poseAtBuild):
+/// until the next rebuild a sphere moves at most `skin` relative to a wall (needsRebuild), so the
+/// triangles within its radius + reach + skin then hold every triangle it can touch.
+void updateWallTriangles(const std::vector<Vec3>& positionAtBuild, const SphereStore& spheres, const std::vector<WallData>& walls,
+                         double skin, double reach, WallPairList& wallPairs);
+
 }  // namespace dem

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <type_traits>
 
+#include "broad_phase.hpp"
 #include "dem/world.hpp"
 #include "world_impl.hpp"
 
@@ -114,6 +115,11 @@ std::expected<void, std::string> World::loadCheckpoint(const std::string& path) 
                        (w.history.jkrRadius.empty() || w.history.jkrRadius.size() == np) && bondsAligned;
   if (!io.ok || !aligned) return std::unexpected("loadCheckpoint: '" + path + "' is truncated or corrupt");
   w.pairs.buildIndex(w.spheres.size());
+  // The mesh entries' candidate triangles are derived from the state at the last rebuild, which
+  // the checkpoint holds (positionAtBuild, poseAtBuild, skin, reach).
+  for (const SphereIndex si : w.wallPairs.sphere)
+    if (static_cast<std::size_t>(si) >= w.positionAtBuild.size()) return std::unexpected("loadCheckpoint: '" + path + "' is truncated or corrupt");
+  updateWallTriangles(w.positionAtBuild, w.spheres, w.walls, w.skin, w.reach, w.wallPairs);
   w.bondOwnerRanges = 0;  // the bonds' owners are recomputed for the loaded bonds
   w.liveValid = false;
   w.oldPairs = PairList{};

@@ -40,6 +40,12 @@ struct WallPairList {
   std::vector<SphereIndex> sphere;
   std::vector<WallIndex> wall;
   std::vector<std::int32_t> rowStart;  ///< entries of sphere s: [rowStart[s], rowStart[s+1])
+  /// Mesh walls: the triangles that entry e can touch until the next rebuild (within radius +
+  /// reach + skin of the sphere at the rebuild; meshTriangles()), three shape-frame vertices each,
+  /// triangles [triStart[e], triStart[e+1]). Empty for the other walls' entries. Derived from
+  /// the positions and poses at the last rebuild (updateWallTriangles()).
+  std::vector<std::int32_t> triStart;
+  std::vector<Vec3> tri;
   std::size_t size() const { return sphere.size(); }
 };
 

@@ -144,7 +144,9 @@ inline void sphereWall(const WorldImpl& w, std::size_t si, std::size_t wi, WallH
   const models::PairParams& p = w.table.params[q];
   const bool jkr = models::isJkrLaw(p.law);
   r.batched = batch && !scale && w.table.batchable[q] == 1 && s.invMass[si] > 0.0;
-  const int nf = wallFeatures(wall, s.position[si], R, jkr ? w.reach : 0.0, mergeCos, f);
+  const WallPairList& wp = w.wallPairs;
+  const int nf = wallFeatures(wall, s.position[si], R, jkr ? w.reach : 0.0, mergeCos, f, wp.tri.data() + 3 * static_cast<std::size_t>(wp.triStart[e]),
+                              wp.triStart[e + 1] - wp.triStart[e]);
   bool used[cMaxWallFeatures] = {false, false, false};
   for (int k = 0; k < nf; ++k) {
     if (!jkr && f[k].distance >= R) continue;

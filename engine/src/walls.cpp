@@ -54,9 +54,9 @@ struct TriangleCollector : public btTriangleCallback {
   Hit hits[16];
   int count = 0;
   bool any = false;
-  void processTriangle(btVector3* tri, int, int) override {
+  void processTriangle(btVector3* tri, int, int) override { add(toVec(tri[0]), toVec(tri[1]), toVec(tri[2])); }
+  void add(const Vec3& a, const Vec3& b, const Vec3& c) {
     any = true;
-    const Vec3 a = toVec(tri[0]), b = toVec(tri[1]), c = toVec(tri[2]);
     const Vec3 q = closestPointTriangle(centre, a, b, c);
     const Vec3 d = centre - q;
     const double dist = d.norm();
@@ -136,7 +136,8 @@ WallData makeWallData(WallDef def) {
   return w;
 }
 
-int wallFeatures(const WallData& w, const Vec3& centre, double radius, double reach, double mergeCos, WallFeature* out) {
+int wallFeatures(const WallData& w, const Vec3& centre, double radius, double reach, double mergeCos, WallFeature* out,
+                 const Vec3* triangles, int count) {
   const Pose& pose = w.state.pose;
   const Mat3 rot = pose.linear();
   const Vec3 p = transformPoint(w.poseInverse, centre);  // shape frame
@@ -212,8 +213,13 @@ int wallFeatures(const WallData& w, const Vec3& centre, double radius, double re
       TriangleCollector cb;
       cb.centre = p;
       cb.reachR = lim;
-      const btVector3 lo = toBt(p - Vec3::Constant(lim)), hi = toBt(p + Vec3::Constant(lim));
-      w.mesh->processAllTriangles(&cb, lo, hi);
+      if (count >= 0) {
+        for (int t = 0; t < count; ++t) cb.add(triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]);
+      } else {
+        const btVector3 lo = toBt(p - Vec3::Constant(lim)), hi = toBt(p + Vec3::Constant(lim));
+        w.mesh->processAllTriangles(&cb, lo, hi);
+      }
+      // Sorted, so the features do not depend on the order in which the triangles came.
       std::sort(cb.hits, cb.hits + cb.count, [](const auto& a, const auto& b) {
         if (a.dist != b.dist) return a.dist < b.dist;
         if (a.normal.x() != b.normal.x()) return a.normal.x() < b.normal.x();
@@ -233,6 +239,26 @@ int wallFeatures(const WallData& w, const Vec3& centre, double radius, double re
     }
   }
   return n;
+}
+
+int meshTriangles(const WallData& w, const Pose& pose, const Vec3& x, double limit, std::vector<Vec3>& out) {
+  struct Near : public btTriangleCallback {
+    Vec3 p;
+    double limit = 0.0;
+    std::vector<Vec3>* out = nullptr;
+    int count = 0;
+    void processTriangle(btVector3* tri, int, int) override {
+      const Vec3 a = toVec(tri[0]), b = toVec(tri[1]), c = toVec(tri[2]);
+      if (!((p - closestPointTriangle(p, a, b, c)).norm() < limit)) return;
+      out->push_back(a), out->push_back(b), out->push_back(c);
+      ++count;
+    }
+  } cb;
+  cb.p = transformPoint(pose.inverse(), x);
+  cb.limit = limit;
+  cb.out = &out;
+  w.mesh->processAllTriangles(&cb, toBt(cb.p - Vec3::Constant(limit)), toBt(cb.p + Vec3::Constant(limit)));
+  return cb.count;
 }
 
 double wallGap(const WallData& w, const Vec3& centre, double radius, double reach) {

@@ -50,8 +50,16 @@ double wallGap(const WallData& w, const Vec3& centre, double radius, double reac
 /// with distance < radius + reach, at most cMaxWallFeatures, closest first. Mesh triangles whose
 /// normals lie within mergeCos of a closer contact's normal are merged into it (one contact per
 /// flat patch, edges and vertices included). Returns the number written.
+/// triangles, count >= 0: for a mesh wall, `count` candidate triangles (three shape-frame vertices
+/// each) that hold every triangle within radius + reach of the centre (meshTriangles()); the BVH
+/// is not walked then. count < 0: the BVH finds them.
 int wallFeatures(const WallData& w, const Vec3& centre, double radius, double reach, double mergeCos,
-                 WallFeature* out);
+                 WallFeature* out, const Vec3* triangles = nullptr, int count = -1);
+
+/// The triangles of mesh wall w (at pose `pose`) within `limit` of the point x (world), appended
+/// to `out` as three shape-frame vertices each, in the BVH's order; returns how many. A sphere
+/// within `limit - radius - reach` of x finds all its contact triangles among them.
+int meshTriangles(const WallData& w, const Pose& pose, const Vec3& x, double limit, std::vector<Vec3>& out);
 
 /// Velocity of the wall material point at x (world) (unit: m/s).
 /// v + omega x (x - origin), written out in Eigen's order (the same bits): GCC built the cross

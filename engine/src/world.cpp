@@ -479,6 +479,7 @@ void rebuildNeighbours(WorldImpl& w) {
       w.wallReachRadius = std::max(w.wallReachRadius, (corner - wall.state.pose.translation()).norm() + w.skin);
     }
   }
+  updateWallTriangles(w.positionAtBuild, w.spheres, w.walls, w.skin, w.reach, w.wallPairs);  // needs poseAtBuild
   w.needRebuild = false;
   ++w.times.rebuilds;
   w.times.broadPhase += since(t0);

@@ -3,10 +3,13 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <utility>
 
+#include "src/contact_cache.hpp"
+#include "src/walls.hpp"
 #include "test_helpers.hpp"
 
 using namespace dem;
@@ -125,3 +128,116 @@ TEST_CASE("A sphere rests on top of a solid box at the Hertz overlap", "[engine]
 }
 
 // A moving floor carries a resting sphere at its speed: covered by verify case wall_moving.
+
+TEST_CASE("a mesh entry's cached triangles give the same contact features as the BVH query while the sphere moves within the skin",
+          "[engine][walls]") {
+  // An open 48-gon tube (the shear box's ring) and a flat mesh, both turned and shifted; spheres
+  // near their surfaces. The cache is taken at x0 (the rebuild), the features at x1 with
+  // |x1 - x0| < skin: they must equal the BVH's to the bit. A stale cache (moved 4 skins) must not.
+  std::vector<Vec3> v;
+  std::vector<std::array<int, 3>> t;
+  const int seg = 48;
+  const double R = 0.015, rv = R / std::cos(M_PI / seg);
+  for (int k = 0; k < seg; ++k) {
+    const double a = 2 * M_PI * (k + 0.5) / seg;
+    v.emplace_back(rv * std::cos(a), rv * std::sin(a), 0.0);
+    v.emplace_back(rv * std::cos(a), rv * std::sin(a), 0.006);
+  }
+  for (int k = 0; k < seg; ++k) {
+    const int a = 2 * k, b = 2 * ((k + 1) % seg);
+    t.push_back({a, b, a + 1});
+    t.push_back({b, b + 1, a + 1});
+  }
+  const StlMesh tube = makeTriangleMesh(v, t), flat = flatMesh(12, 0.03);
+  const double radius = 1.2e-3, reach = 1e-4, skin = 5e-4, mergeCos = std::cos(10.0 * M_PI / 180.0);
+  verify::Lcg u{42};
+  auto dir = [&] { return Vec3(2 * u() - 1, 2 * u() - 1, 2 * u() - 1).normalized(); };
+  int withFeatures = 0, mismatched = 0, staleMismatched = 0, trials = 0;
+  for (const StlMesh* mesh : {&tube, &flat}) {
+    WallDef def = shapeWall(mesh->shape, 0, "mesh");
+    def.pose = Pose(Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()));
+    def.pose.translation() = Vec3(0.01, -0.02, 0.005);
+    WallData wd = makeWallData(def);
+    for (int k = 0; k < 3000; ++k, ++trials) {
+      // A point near the surface in the shape frame: on the tube's wall or the flat's plane.
+      const double a = 2 * M_PI * u(), z = 0.006 * u();
+      const Vec3 onSurface = mesh == &tube ? Vec3(R * std::cos(a), R * std::sin(a), z) : Vec3(0.028 * (u() - 0.5), 0.028 * (u() - 0.5), 0.0);
+      const Vec3 x0 = def.pose * (onSurface + (2.0 * u() - 0.5) * radius * dir());
+      std::vector<Vec3> cache, stale;
+      const int n = meshTriangles(wd, def.pose, x0, (radius + reach + skin) * (1.0 + 1e-9), cache);
+      const Vec3 x1 = x0 + 0.999 * skin * u() * dir();
+      meshTriangles(wd, def.pose, x1 + 4.0 * skin * dir(), (radius + reach + skin) * (1.0 + 1e-9), stale);
+      WallFeature fb[cMaxWallFeatures], fc[cMaxWallFeatures], fs[cMaxWallFeatures];
+      const int nb = wallFeatures(wd, x1, radius, reach, mergeCos, fb);
+      const int nc = wallFeatures(wd, x1, radius, reach, mergeCos, fc, cache.data(), n);
+      const int ns = wallFeatures(wd, x1, radius, reach, mergeCos, fs, stale.data(), static_cast<int>(stale.size() / 3));
+      auto same = [](const WallFeature* p, int np, const WallFeature* q, int nq) {
+        if (np != nq) return false;
+        for (int m = 0; m < np; ++m)
+          if (p[m].distance != q[m].distance || p[m].normal != q[m].normal || p[m].feature != q[m].feature) return false;
+        return true;
+      };
+      withFeatures += nb > 0 ? 1 : 0;
+      mismatched += same(fb, nb, fc, nc) ? 0 : 1;
+      staleMismatched += same(fb, nb, fs, ns) ? 0 : 1;
+    }
+  }
+  INFO(trials << " trials, " << withFeatures << " with contact features");
+  CHECK(withFeatures > 2000);
+  CHECK(mismatched == 0);
+  CHECK(staleMismatched > 100);
+}
+
+TEST_CASE("spheres in a moving mesh tube restart from a checkpoint to the same bits", "[engine][walls]") {
+  // The mesh entries' candidate triangles are not in the checkpoint: they are derived again from
+  // the state at the last rebuild. A restart must give the bits of the uninterrupted run (with
+  // the spheres leaning on the tube at the checkpoint; a restart without the triangles fails).
+  std::vector<Vec3> v;
+  std::vector<std::array<int, 3>> t;
+  const int seg = 24;
+  for (int k = 0; k < seg; ++k) {
+    const double a = 2 * M_PI * (k + 0.5) / seg;
+    v.emplace_back(0.01 * std::cos(a), 0.01 * std::sin(a), 0.0);
+    v.emplace_back(0.01 * std::cos(a), 0.01 * std::sin(a), 0.03);
+  }
+  for (int k = 0; k < seg; ++k) {
+    const int a = 2 * k, b = 2 * ((k + 1) % seg);
+    t.push_back({a, b, a + 1});
+    t.push_back({b, b + 1, a + 1});
+  }
+  const StlMesh tube = makeTriangleMesh(v, t);
+  auto world = [&] {
+    WorldSettings s;
+    s.timeStep = 2e-6;
+    s.gravity = Vec3(6.0, 0.0, -9.81);  // tilted: the spheres lean on the tube
+    World w(s);
+    const MaterialId m = w.addMaterial(verify::materialE("glass", 5e7, 0.25, 2500));
+    w.setInteraction(m, m, verify::interaction(0.5, 0.4, 0.02));
+    w.addWall(planeWall(Vec3::UnitZ(), Vec3::Zero(), m));
+    WallDef d = shapeWall(tube.shape, m, "tube");
+    d.motion = [](double time) {  // sways along x
+      WallState st;
+      st.pose.translation() = Vec3(1e-3 * std::sin(40.0 * time), 0.0, 0.0);
+      st.velocity = Vec3(40e-3 * std::cos(40.0 * time), 0.0, 0.0);
+      return st;
+    };
+    w.addWall(d);
+    for (int k = 0; k < 60; ++k) {  // thrown outwards at the tube
+      const Vec3 radial(std::cos(0.7 * k), std::sin(0.7 * k), 0.0);
+      w.addSphere(0.007 * radial + Vec3(0.0, 0.0, 0.0015 + 0.0011 * k), 1e-3, m, 0.3 * radial);
+    }
+    return w;
+  };
+  const std::string path = (std::filesystem::temp_directory_path() / "seedlab_mesh_tube.ckpt").string();
+  World a = world();
+  for (int k = 0; k < 50000; ++k) {
+    REQUIRE(a.step());
+    if (k == 39999) REQUIRE(a.saveCheckpoint(path));
+    if (k == 40000) REQUIRE(a.wallLoad(1).force.norm() > 0.0);  // leaning on the tube right after it
+  }
+  World b = world();
+  REQUIRE(b.loadCheckpoint(path));
+  REQUIRE(b.steps(10000));
+  CHECK(verify::differingWords(verify::stateWords(b), verify::stateWords(a)) == 0.0);
+  std::filesystem::remove(path);
+}
