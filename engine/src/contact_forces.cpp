@@ -323,6 +323,23 @@ struct PairRangeSettings {
   bool merge = false;     ///< MultiContact::Merge: merged body pairs are computed elsewhere
 };
 
+/// Lane l of the batch: spheres i, j, contact k, parameter column q, and the geometry the pair
+/// filter computed (x_i - x_j, its squared norm, the radii, 1/m_i + 1/m_j).
+[[gnu::always_inline]] inline void writeLane(models::HertzBatch& b, int l, std::size_t i, std::size_t j, std::size_t k, std::size_t q, double dx,
+                                             double dy, double dz, double r2, double ri, double rj, double ims) {
+  b.i[l] = static_cast<std::int32_t>(i);
+  b.j[l] = static_cast<std::int32_t>(j);
+  b.k[l] = static_cast<std::int32_t>(k);
+  b.p[l] = static_cast<std::int32_t>(q);
+  b.dx[l] = dx;
+  b.dy[l] = dy;
+  b.dz[l] = dz;
+  b.r2[l] = r2;
+  b.ri[l] = ri;
+  b.rj[l] = rj;
+  b.invMassSum[l] = ims;
+}
+
 /// How many pairs ahead pairRangeT prefetches (8 and 16 measured the same at 200k spheres).
 constexpr std::size_t cPrefetchPairs = 8;
 
@@ -458,17 +475,7 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
         const bool touching = r2 < rsum * rsum;
         const double ims = imi + invMass[j];
         // The lane is written whether or not it is kept (no branch on touching).
-        b.i[lanes] = static_cast<std::int32_t>(i);
-        b.j[lanes] = static_cast<std::int32_t>(j);
-        b.k[lanes] = static_cast<std::int32_t>(k);
-        b.p[lanes] = static_cast<std::int32_t>(q);
-        b.dx[lanes] = dx;
-        b.dy[lanes] = dy;
-        b.dz[lanes] = dz;
-        b.r2[lanes] = r2;
-        b.ri[lanes] = ri;
-        b.rj[lanes] = rj;
-        b.invMassSum[lanes] = ims;
+        writeLane(b, lanes, i, j, k, q, dx, dy, dz, r2, ri, rj, ims);
         const bool lane = touching & (r2 > 0.0) & (ims > 0.0);
         lanes += lane ? 1 : 0;
         // The branches below are rarely taken, so the filter runs without mispredictions.
@@ -500,17 +507,7 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
         }
         const double ims = imi + invMass[j];
         if ((r2 > 0.0) & (ims > 0.0)) {
-          b.i[lanes] = static_cast<std::int32_t>(i);
-          b.j[lanes] = static_cast<std::int32_t>(j);
-          b.k[lanes] = static_cast<std::int32_t>(k);
-          b.p[lanes] = static_cast<std::int32_t>(q);
-          b.dx[lanes] = dx;
-          b.dy[lanes] = dy;
-          b.dz[lanes] = dz;
-          b.r2[lanes] = r2;
-          b.ri[lanes] = ri;
-          b.rj[lanes] = rj;
-          b.invMassSum[lanes] = ims;
+          writeLane(b, lanes, i, j, k, q, dx, dy, dz, r2, ri, rj, ims);
           b.jkrA[lanes] = jkrA[k];
           jkrLanes = true;
           if (++lanes == models::HertzBatch::cLanes) {

@@ -93,6 +93,40 @@ struct Regimes {
   }
 };
 
+/// The spheres' columns as the engine passes them to the batch (HertzBatchData).
+struct SphereColumns {
+  std::vector<Vec3> x, off;
+  std::vector<SphereMotion> motion;
+  std::vector<double> r, invMass, inertia;
+  std::vector<std::uint8_t> simple;
+  explicit SphereColumns(const std::vector<Sphere>& sp) {
+    for (const Sphere& s : sp) {
+      x.push_back(s.x);
+      motion.push_back({s.v, s.w, wMag(s), wInv(s)});
+      off.push_back(s.off);
+      r.push_back(s.r);
+      invMass.push_back(s.invMass);
+      inertia.push_back(s.inertia);
+      simple.push_back(s.simple ? 1 : 0);
+    }
+  }
+  /// The batch's view of these columns, the parameter columns and the springs of `hist`.
+  HertzBatchData data(const HertzParamColumns& params, std::vector<ContactHistory>& hist) const {
+    HertzBatchData d;
+    d.position = x.data()->data();
+    d.motion = motion.data();
+    d.comOffset = off.data()->data();
+    d.radius = r.data();
+    d.invMass = invMass.data();
+    d.inertia = inertia.data();
+    d.simple = simple.data();
+    d.params = &params;
+    d.spring = hist.data()->xi.data();
+    d.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+    return d;
+  }
+};
+
 struct ParamTable {
   std::vector<PairParams> params;
   HertzParamColumns columns;
@@ -172,30 +206,9 @@ TEST_CASE("hertz batch: every lane matches the scalar Hertz-Mindlin law with typ
       clumps += a.simple ? 0 : 1;
     }
     // Columns as the engine passes them.
-    std::vector<Vec3> X, O;
-    std::vector<SphereMotion> MO;
-    std::vector<double> R, IM, IN;
-    std::vector<std::uint8_t> SIMPLE;
-    for (const Sphere& s : sp) {
-      X.push_back(s.x);
-      MO.push_back({s.v, s.w, wMag(s), wInv(s)});
-      O.push_back(s.off);
-      R.push_back(s.r);
-      IM.push_back(s.invMass);
-      IN.push_back(s.inertia);
-      SIMPLE.push_back(s.simple ? 1 : 0);
-    }
-    HertzBatchData d;
-    d.position = X.data()->data();
-    d.motion = MO.data();
-    d.comOffset = O.data()->data();
-    d.radius = R.data();
-    d.invMass = IM.data();
-    d.inertia = IN.data();
-    d.simple = SIMPLE.data();
-    d.params = &cols;
-    d.spring = hist.data()->xi.data();
-    d.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+    const SphereColumns columns(sp);
+    const std::vector<std::uint8_t>& SIMPLE = columns.simple;
+    HertzBatchData d = columns.data(cols, hist);
     // The callers' shortcuts: rounds 33-35 say that every sphere is lone (they all are), rounds
     // 34-38 that every lane has one parameter column (they have).
     d.allLone = round >= 33 && round < 36;
@@ -428,30 +441,8 @@ TEST_CASE("hertz batch: JKR lanes match the scalar JKR law, within reach and in 
       beyondTouch += (jkr && delta < 0.0) ? 1 : 0;
       warm += hist[L].jkrRadius > 0.0 ? 1 : 0;
     }
-    std::vector<Vec3> X, O;
-    std::vector<SphereMotion> MO;
-    std::vector<double> R, IM, IN;
-    std::vector<std::uint8_t> SIMPLE;
-    for (const Sphere& s : sp) {
-      X.push_back(s.x);
-      MO.push_back({s.v, s.w, wMag(s), wInv(s)});
-      O.push_back(s.off);
-      R.push_back(s.r);
-      IM.push_back(s.invMass);
-      IN.push_back(s.inertia);
-      SIMPLE.push_back(s.simple ? 1 : 0);
-    }
-    HertzBatchData d;
-    d.position = X.data()->data();
-    d.motion = MO.data();
-    d.comOffset = O.data()->data();
-    d.radius = R.data();
-    d.invMass = IM.data();
-    d.inertia = IN.data();
-    d.simple = SIMPLE.data();
-    d.params = &pt.columns;
-    d.spring = hist.data()->xi.data();
-    d.springStride = static_cast<int>(sizeof(ContactHistory) / sizeof(double));
+    const SphereColumns columns(sp);
+    HertzBatchData d = columns.data(pt.columns, hist);
     d.uniform = round >= 22;
     d.allLone = round >= 27;
     HertzBatch b;
