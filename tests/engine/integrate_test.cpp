@@ -17,14 +17,14 @@ using namespace dem;
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 bool sameBits(const Vec3& a, const Vec3& b) { return sameBits(a.x(), b.x()) && sameBits(a.y(), b.y()) && sameBits(a.z(), b.z()); }
 
-/// n bodies: clumps of 2-4 element spheres with three distinct moments, lone spheres between
+/// n bodies: clumps of 2-4 and 17 element spheres with three distinct moments, lone spheres between
 /// them, some frozen bodies; random state, forces and torques.
 void randomBodies(BodyStore& b, SphereStore& s, int n, std::uint64_t seed) {
   verify::Lcg u{seed};
   auto r = [&](double scale) { return scale * (2.0 * u() - 1.0); };
   for (int k = 0; k < n; ++k) {
     const bool lone = k % 5 == 1, frozen = k % 13 == 7;
-    const int spheres = lone ? 1 : 2 + k % 3;
+    const int spheres = lone ? 1 : (k % 7 == 0 ? 17 : 2 + k % 3);  // some as large as a kidney bean
     b.position.push_back(Vec3(r(0.1), r(0.1), r(0.1)));
     b.velocity.push_back(Vec3(r(1.0), r(1.0), r(1.0)));
     Quat q(r(1.0), r(1.0), r(1.0), r(1.0));
@@ -92,7 +92,8 @@ TEST_CASE("clump lanes of the first half give the bits of the scalar kick, Richa
         for (auto e = static_cast<std::size_t>(b.firstSphere[k]); e < static_cast<std::size_t>(b.firstSphere[k] + b.sphereCount[k]); ++e) {
           const Vec3 off = R * s.localOffset[e];
           same = same && sameBits(s.position[e], Vec3(x + off)) && sameBits(s.motion[e].velocity, Vec3(v + w.cross(off))) &&
-                 sameBits(s.motion[e].omega, w);
+                 sameBits(s.motion[e].omega, w) && sameBits(s.comOffset[e], off) && sameBits(s.motion[e].omegaMag, w.norm()) &&
+                 sameBits(s.motion[e].omegaInv, 1.0 / w.norm());
         }
         mismatched += same ? 0 : 1;
       }
