@@ -155,6 +155,20 @@ inline double jkrInteractionReach(const JkrParams& p) {
   return -jkrBreakOverlap(p);
 }
 
+/// The starts of jkrContactRadius's Newton iteration on x = sqrt(a), in its R* f form
+/// f(x) = x^4 - cr x - rd with cr = c R*, rd = R* delta (the batch kernel's lanes use them too).
+/// Warm: from x = sqrt(start), start > 0 the last step's radius, one Newton step if f(x) < 0;
+/// 0 if x is not on the stable branch (f'(x) <= 0).
+[[gnu::always_inline]] inline double jkrWarmStart(double start, double cr, double rd) {
+  const double x = std::sqrt(start), x2 = x * x;
+  const double fx = x2 * x2 - cr * x - rd, dx = 4.0 * x * x * x - cr;
+  return !(dx > 0.0) ? 0.0 : (fx < 0.0 ? x - fx / dx : x);
+}
+/// Cold: sqrt(a0), a0 = sqrt(R* max(delta, 0)) + h (h the touch radius), above the root.
+inline double jkrColdStart(double delta, const JkrParams& p) {
+  return std::sqrt(std::sqrt(p.effectiveRadius * std::max(delta, 0.0)) + jkrTouchRadius(p));
+}
+
 /// Contact radius a (unit: m) at overlap delta (unit: m): the largest root of eq. 2.2,
 /// f(x) = x^4/R* - c x - delta, x = sqrt(a), by Newton from above (f is convex for x > 0, so the
 /// iterates decrease monotonically to the root). Valid for delta >= jkrTurningOverlap (which covers
@@ -176,17 +190,8 @@ inline double jkrContactRadius(double delta, const JkrParams& p, double start = 
   const double cr = jkrCoefficient(p) * r, rd = r * delta;
   auto f = [&](double x) { const double x2 = x * x; return x2 * x2 - cr * x - rd; };
   auto fPrime = [&](double x) { return 4.0 * x * x * x - cr; };
-  double x = 0.0;
-  if (start > 0.0) {
-    x = std::sqrt(start);
-    const double fx = f(x), dx = fPrime(x);
-    if (!(dx > 0.0)) {
-      x = 0.0;  // not on the stable branch: the cold start
-    } else if (fx < 0.0) {
-      x -= fx / dx;
-    }
-  }
-  if (!(x > 0.0)) x = std::sqrt(std::sqrt(r * std::max(delta, 0.0)) + jkrTouchRadius(p));
+  double x = start > 0.0 ? jkrWarmStart(start, cr, rd) : 0.0;
+  if (!(x > 0.0)) x = jkrColdStart(delta, p);  // no start, or not on the stable branch
   // Quadratic convergence away from the turning point; linear at the double root itself. Both
   // starts lie above the turning point x_t (f'(x_t) = 0): the cold one at the touch radius or
   // beyond. Below delta_t, f > 0 everywhere and the iterates pass x_t: no root.

@@ -57,10 +57,7 @@ template <bool Uniform>
     const double delta = rsum - std::sqrt(b.r2[l]), rStar = ri * rj / rsum;
     // R* f and R* f' of jkrContactRadius: f(x) = x^4 - c R* x - R* delta.
     const double c = std::sqrt(4.0 * std::numbers::pi * gamma / eStar) * rStar, d = rStar * delta;
-    const double start = b.jkrA[l];
-    const double x0 = std::sqrt(start), x02 = x0 * x0;
-    const double f0 = x02 * x02 - c * x0 - d, df0 = 4.0 * x0 * x0 * x0 - c;
-    const double warm = !(df0 > 0.0) ? 0.0 : (f0 < 0.0 ? x0 - f0 / df0 : x0);
+    const double start = b.jkrA[l], warm = jkrWarmStart(start, c, d);
     const bool jkr = gamma > 0.0;
     x[l] = start > 0.0 ? warm : 0.0;
     cr[l] = c, rd[l] = d, deltaL[l] = delta, rStarL[l] = rStar;
@@ -71,8 +68,7 @@ template <bool Uniform>
     for (int l = 0; l < n; ++l) {
       if (live[l] == 0.0 || x[l] > 0.0) continue;
       const int q = Uniform ? q0 : b.p[l];
-      const JkrParams jp{gammaC[q], eStarC[q], rStarL[l]};
-      x[l] = std::sqrt(std::sqrt(rStarL[l] * std::max(deltaL[l], 0.0)) + jkrTouchRadius(jp));
+      x[l] = jkrColdStart(deltaL[l], JkrParams{gammaC[q], eStarC[q], rStarL[l]});
     }
   }
   for (int it = 0; it < 200; ++it) {  // jkrContactRadius's cMaxIterations
@@ -280,19 +276,14 @@ template <bool Wall>
     lone = true;
     for (int l = 0; l < n; ++l) lone &= (d.simple[b.i[l]] & (Wall ? std::uint8_t{1} : d.simple[b.j[l]])) != 0;
   }
-  // JKR lanes (pairs only; the wall batch takes no JKR law).
-  bool jkr = false;
-  if constexpr (!Wall) {
+  if constexpr (!Wall) {  // JKR lanes (pairs only; the wall batch takes no JKR law)
     const double* gammaC = d.params->gamma.data();
+    bool jkr = false;
     for (int l = 0; l < (uniform ? std::min(n, 1) : n); ++l) jkr |= gammaC[b.p[l]] > 0.0;
-  }
-  if (jkr) {
-    if constexpr (!Wall) {
-      if (uniform && lone) return hertzLanes<true, true, false, true>(b, n, d, dt);
-      if (uniform) return hertzLanes<true, false, false, true>(b, n, d, dt);
-      if (lone) return hertzLanes<false, true, false, true>(b, n, d, dt);
-      return hertzLanes<false, false, false, true>(b, n, d, dt);
-    }
+    if (jkr && uniform && lone) return hertzLanes<true, true, false, true>(b, n, d, dt);
+    if (jkr && uniform) return hertzLanes<true, false, false, true>(b, n, d, dt);
+    if (jkr && lone) return hertzLanes<false, true, false, true>(b, n, d, dt);
+    if (jkr) return hertzLanes<false, false, false, true>(b, n, d, dt);
   }
   if (uniform && lone) return hertzLanes<true, true, Wall, false>(b, n, d, dt);
   if (uniform) return hertzLanes<true, false, Wall, false>(b, n, d, dt);

@@ -53,10 +53,8 @@ struct TriangleCollector : public btTriangleCallback {
   struct Hit { double dist; Vec3 normal; };
   Hit hits[16];
   int count = 0;
-  bool any = false;
   void processTriangle(btVector3* tri, int, int) override { add(toVec(tri[0]), toVec(tri[1]), toVec(tri[2])); }
   void add(const Vec3& a, const Vec3& b, const Vec3& c) {
-    any = true;
     const Vec3 q = closestPointTriangle(centre, a, b, c);
     const Vec3 d = centre - q;
     const double dist = d.norm();

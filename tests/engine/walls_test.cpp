@@ -32,6 +32,25 @@ StlMesh flatMesh(int n, double L) {
   return makeTriangleMesh(v, t);
 }
 
+/// An open tube of `segments` flats about the z axis, z in [0, height], inscribed radius r (the
+/// shear box's rings are built so).
+StlMesh tubeMesh(int segments, double r, double height) {
+  const double rv = r / std::cos(M_PI / segments);
+  std::vector<Vec3> v;
+  std::vector<std::array<int, 3>> t;
+  for (int k = 0; k < segments; ++k) {
+    const double a = 2 * M_PI * (k + 0.5) / segments;
+    v.emplace_back(rv * std::cos(a), rv * std::sin(a), 0.0);
+    v.emplace_back(rv * std::cos(a), rv * std::sin(a), height);
+  }
+  for (int k = 0; k < segments; ++k) {
+    const int a = 2 * k, b = 2 * ((k + 1) % segments);
+    t.push_back({a, b, a + 1});
+    t.push_back({b, b + 1, a + 1});
+  }
+  return makeTriangleMesh(v, t);
+}
+
 /// A wall of `shape` (material m); `inside` confines the particles inside a box or cylinder.
 WallDef shapeWall(std::shared_ptr<btCollisionShape> shape, MaterialId m, const std::string& name, bool inside = false) {
   WallDef d;
@@ -134,21 +153,8 @@ TEST_CASE("a mesh entry's cached triangles give the same contact features as the
   // An open 48-gon tube (the shear box's ring) and a flat mesh, both turned and shifted; spheres
   // near their surfaces. The cache is taken at x0 (the rebuild), the features at x1 with
   // |x1 - x0| < skin: they must equal the BVH's to the bit. A stale cache (moved 4 skins) must not.
-  std::vector<Vec3> v;
-  std::vector<std::array<int, 3>> t;
-  const int seg = 48;
-  const double R = 0.015, rv = R / std::cos(M_PI / seg);
-  for (int k = 0; k < seg; ++k) {
-    const double a = 2 * M_PI * (k + 0.5) / seg;
-    v.emplace_back(rv * std::cos(a), rv * std::sin(a), 0.0);
-    v.emplace_back(rv * std::cos(a), rv * std::sin(a), 0.006);
-  }
-  for (int k = 0; k < seg; ++k) {
-    const int a = 2 * k, b = 2 * ((k + 1) % seg);
-    t.push_back({a, b, a + 1});
-    t.push_back({b, b + 1, a + 1});
-  }
-  const StlMesh tube = makeTriangleMesh(v, t), flat = flatMesh(12, 0.03);
+  const double R = 0.015;
+  const StlMesh tube = tubeMesh(48, R, 0.006), flat = flatMesh(12, 0.03);
   const double radius = 1.2e-3, reach = 1e-4, skin = 5e-4, mergeCos = std::cos(10.0 * M_PI / 180.0);
   verify::Lcg u{42};
   auto dir = [&] { return Vec3(2 * u() - 1, 2 * u() - 1, 2 * u() - 1).normalized(); };
@@ -192,20 +198,8 @@ TEST_CASE("spheres in a moving mesh tube restart from a checkpoint to the same b
   // The mesh entries' candidate triangles are not in the checkpoint: they are derived again from
   // the state at the last rebuild. A restart must give the bits of the uninterrupted run (with
   // the spheres leaning on the tube at the checkpoint; a restart without the triangles fails).
-  std::vector<Vec3> v;
-  std::vector<std::array<int, 3>> t;
-  const int seg = 24;
-  for (int k = 0; k < seg; ++k) {
-    const double a = 2 * M_PI * (k + 0.5) / seg;
-    v.emplace_back(0.01 * std::cos(a), 0.01 * std::sin(a), 0.0);
-    v.emplace_back(0.01 * std::cos(a), 0.01 * std::sin(a), 0.03);
-  }
-  for (int k = 0; k < seg; ++k) {
-    const int a = 2 * k, b = 2 * ((k + 1) % seg);
-    t.push_back({a, b, a + 1});
-    t.push_back({b, b + 1, a + 1});
-  }
-  const StlMesh tube = makeTriangleMesh(v, t);
+  const double rc = 0.01 * std::cos(M_PI / 24);  // vertices at 10 mm
+  const StlMesh tube = tubeMesh(24, rc, 0.03);
   auto world = [&] {
     WorldSettings s;
     s.timeStep = 2e-6;
