@@ -340,8 +340,10 @@ struct PairRangeSettings {
   b.invMassSum[l] = ims;
 }
 
-/// How many pairs ahead pairRangeT prefetches (8 and 16 measured the same at 200k spheres).
+/// How many pairs ahead pairRangeT prefetches the kernel's gather and scatter (8 and 16 measured
+/// the same at 200k spheres), and the filter's own loads (32: 16 and 48 measured slower).
 constexpr std::size_t cPrefetchPairs = 8;
+constexpr std::size_t cPrefetchFar = 32;
 
 /// Pairs [k0, k1) of the pair list: calls sink(i, j, force on i, torque on i, torque on j) for
 /// every active contact, in pair order, and writes its event into ev[k - k0] (if ev). Touching
@@ -455,14 +457,21 @@ std::size_t pairRangeT(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0
         // The data that miss the cache in a large bed: the partner's motion record (the kernel's
         // gather), its force and torque (the scatter) and the spring. The partner of a pair
         // between layers lies a layer of spheres away; the hardware prefetchers apparently do not
-        // run far enough ahead on these sparse streams. The partner's position is not prefetched: it
-        // is read at once, and prefetching it too measured slower.
+        // run far enough ahead on these sparse streams. The filter's own loads of the partner
+        // (position, radius, 1/m) are prefetched farther ahead: at the kernel's distance they
+        // measured slower (the load follows at once), at 32 pairs 13-17 % faster at 200k.
         if (k + cPrefetchPairs < k1) {
           const auto jp = static_cast<std::size_t>(second[k + cPrefetchPairs]);
           __builtin_prefetch(bd.motion + jp);
           __builtin_prefetch(xi + k + cPrefetchPairs, 1);
           __builtin_prefetch(F + jp, 1);
           __builtin_prefetch(T + jp, 1);
+        }
+        if (k + cPrefetchFar < k1) {
+          const auto jf = static_cast<std::size_t>(second[k + cPrefetchFar]);
+          __builtin_prefetch(X + 3 * jf);
+          __builtin_prefetch(R + jf);
+          __builtin_prefetch(invMass + jf);
         }
       }
       if (!OneLaw && merge && mergesPair(w, i, j)) continue;  // computeMergedContacts
@@ -621,6 +630,8 @@ void computeContactForces(WorldImpl& w) {
   // (sphere of an owned range, held contribution, wall entry), so the bits do not depend on who
   // computes what.
   const bool parallel = nt > 1 && (ranges > 1 || nLive > 4096 || nwp > 256);
+  const bool largeBed = w.largeBed();
+  constexpr std::size_t cPrefetchEntries = 4;
 #pragma omp parallel num_threads(nt) if (parallel) reduction(+ : active)
   {
 #pragma omp for schedule(static)
@@ -713,6 +724,16 @@ void computeContactForces(WorldImpl& w) {
 #pragma omp for schedule(dynamic, 256) nowait
     for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
       const auto e = static_cast<std::size_t>(ee);
+      if (largeBed && e + cPrefetchEntries < nwp) {
+        // Large beds: the history slots and the sphere of an entry a few ahead (the entries
+        // are sparse in the sphere columns, and the slots span several cache lines).
+        const char* h = reinterpret_cast<const char*>(&w.wallHistory[e + cPrefetchEntries]);
+        for (std::size_t o = 0; o < sizeof(WallHistory); o += 64) __builtin_prefetch(h + o, 1);
+        const auto sp = static_cast<std::size_t>(w.wallPairs.sphere[e + cPrefetchEntries]);
+        __builtin_prefetch(&s.position[sp]);
+        __builtin_prefetch(&s.motion[sp]);
+        __builtin_prefetch(&s.radius[sp]);
+      }
       WallResult r2;
       // Zeroed first: a flush inside sphereWall may already add this entry's first contacts.
       w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();

@@ -195,10 +195,11 @@ TEST_CASE("A bed of one material gives the same bits through the one-material pa
   CHECK(sameBits(stateWords(one), stateWords(two)));
 }
 
-TEST_CASE("The large-bed paths (pair-loop prefetch, streamed motion records) do not change the bits", "[engine]") {
+TEST_CASE("The large-bed paths (pair-loop and wall-entry prefetch, streamed motion records) do not change the bits", "[engine]") {
   // WorldSettings::prefetchSpheres = 0 turns on, for this small bed, what beds of 32768 spheres
   // and more do: the pair loop prefetches, through the one-material filter (None) and the general
-  // one (Merge), on 2 threads, so that a pair range ends inside the list; the first half of the
+  // one (Merge), on 2 threads, so that a pair range ends inside the list; the wall entries
+  // prefetch those a few ahead, up to the last entry; the first half of the
   // step writes the lone spheres' motion records with streaming stores. Neither can change a
   // result by itself; what this guards is the code under those switches, which no other test
   // runs (the Prefetch instantiations of the pair loop, the streaming store of the records and
