@@ -341,7 +341,7 @@ struct PairRangeSettings {
 }
 
 /// How many pairs ahead pairRangeT prefetches the kernel's gather and scatter (8 and 16 measured
-/// the same at 200k spheres), and the filter's own loads (32: 16 and 48 measured slower).
+/// the same at 200k spheres), and the filter's own loads (32: 16 and 48 measured no better).
 constexpr std::size_t cPrefetchPairs = 8;
 constexpr std::size_t cPrefetchFar = 32;
 

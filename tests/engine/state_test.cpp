@@ -200,7 +200,7 @@ TEST_CASE("The large-bed paths (pair-loop and wall-entry prefetch, streamed moti
   // and more do: the pair loop prefetches, through the one-material filter (None) and the general
   // one (Merge), on 2 threads, so that a pair range ends inside the list; the wall entries
   // prefetch those a few ahead, up to the last entry; the first half of the
-  // step writes the lone spheres' motion records with streaming stores. Neither can change a
+  // step writes the lone spheres' motion records with streaming stores. None of them can change a
   // result by itself; what this guards is the code under those switches, which no other test
   // runs (the Prefetch instantiations of the pair loop, the streaming store of the records and
   // its fence).
