@@ -16,7 +16,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <stdexcept>
+#include <string>
 
 #include "contact_cache.hpp"
 
@@ -322,6 +324,24 @@ StlMesh makeTriangleMesh(const std::vector<Vec3>& vertices, const std::vector<st
   m.shape = std::shared_ptr<btCollisionShape>(new btBvhTriangleMeshShape(tri.get(), true, true),
                                               [tri](btCollisionShape* s) { delete s; });
   return m;
+}
+
+StlMesh makeTubeMesh(double r, double z0, double z1, int segments) {
+  if (segments < 3) throw std::invalid_argument("makeTubeMesh: segments " + std::to_string(segments) + " must be >= 3");
+  const double rv = r / std::cos(std::numbers::pi / segments);
+  std::vector<Vec3> v;
+  std::vector<std::array<int, 3>> t;
+  for (int k = 0; k < segments; ++k) {
+    const double a = 2 * std::numbers::pi * (k + 0.5) / segments;
+    v.emplace_back(rv * std::cos(a), rv * std::sin(a), z0);
+    v.emplace_back(rv * std::cos(a), rv * std::sin(a), z1);
+  }
+  for (int k = 0; k < segments; ++k) {
+    const int a = 2 * k, b = 2 * ((k + 1) % segments);
+    t.push_back({a, b, a + 1});
+    t.push_back({b, b + 1, a + 1});
+  }
+  return makeTriangleMesh(v, t);
 }
 
 std::expected<StlMesh, std::string> loadStlMesh(const std::string& path, double scale) {

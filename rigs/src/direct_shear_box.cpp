@@ -63,25 +63,7 @@ namespace dem::rigs {
 
 namespace {
 
-constexpr int cRingSegments = 48;
-
-/// An open polygonal tube about the z axis, z in [z0, z1], inscribed radius r (unit: m).
-StlMesh ringMesh(double r, double z0, double z1) {
-  const double rv = r / std::cos(std::numbers::pi / cRingSegments);
-  std::vector<Vec3> v;
-  std::vector<std::array<int, 3>> t;
-  for (int k = 0; k < cRingSegments; ++k) {
-    const double a = 2 * std::numbers::pi * (k + 0.5) / cRingSegments;
-    v.emplace_back(rv * std::cos(a), rv * std::sin(a), z0);
-    v.emplace_back(rv * std::cos(a), rv * std::sin(a), z1);
-  }
-  for (int k = 0; k < cRingSegments; ++k) {
-    const int a = 2 * k, b = 2 * ((k + 1) % cRingSegments);
-    t.push_back({a, b, a + 1});
-    t.push_back({b, b + 1, a + 1});
-  }
-  return makeTriangleMesh(v, t);
-}
+constexpr int cRingSegments = 48;  ///< flat faces of each ring (makeTubeMesh)
 
 struct CurvePoint {
   double displacement, tauInstrument, tauTruth, sigma, platenZ;  // m, Pa, Pa, Pa, m
@@ -248,8 +230,8 @@ std::expected<ShearRun, std::string> shearOnce(RunContext& ctx, const ShearSetup
   base.name = "base";
   base.visible = false;
   const WallIndex baseWall = world.addWall(std::move(base));
-  auto lowerMesh = ringMesh(r, 0.0, 0.5 * h);
-  auto upperMesh = ringMesh(r, 0.5 * h, top);
+  auto lowerMesh = makeTubeMesh(r, 0.0, 0.5 * h, cRingSegments);
+  auto upperMesh = makeTubeMesh(r, 0.5 * h, top, cRingSegments);
   WallDef lower;
   lower.shape = lowerMesh.shape;
   lower.material = steelId;

@@ -32,24 +32,6 @@ StlMesh flatMesh(int n, double L) {
   return makeTriangleMesh(v, t);
 }
 
-/// An open tube of `segments` flats about the z axis, z in [0, height], inscribed radius r (the
-/// shear box's rings are built so).
-StlMesh tubeMesh(int segments, double r, double height) {
-  const double rv = r / std::cos(M_PI / segments);
-  std::vector<Vec3> v;
-  std::vector<std::array<int, 3>> t;
-  for (int k = 0; k < segments; ++k) {
-    const double a = 2 * M_PI * (k + 0.5) / segments;
-    v.emplace_back(rv * std::cos(a), rv * std::sin(a), 0.0);
-    v.emplace_back(rv * std::cos(a), rv * std::sin(a), height);
-  }
-  for (int k = 0; k < segments; ++k) {
-    const int a = 2 * k, b = 2 * ((k + 1) % segments);
-    t.push_back({a, b, a + 1});
-    t.push_back({b, b + 1, a + 1});
-  }
-  return makeTriangleMesh(v, t);
-}
 
 /// A wall of `shape` (material m); `inside` confines the particles inside a box or cylinder.
 WallDef shapeWall(std::shared_ptr<btCollisionShape> shape, MaterialId m, const std::string& name, bool inside = false) {
@@ -154,7 +136,7 @@ TEST_CASE("a mesh entry's cached triangles give the same contact features as the
   // near their surfaces. The cache is taken at x0 (the rebuild), the features at x1 with
   // |x1 - x0| < skin: they must equal the BVH's to the bit. A stale cache (moved 4 skins) must not.
   const double R = 0.015;
-  const StlMesh tube = tubeMesh(48, R, 0.006), flat = flatMesh(12, 0.03);
+  const StlMesh tube = makeTubeMesh(R, 0.0, 0.006, 48), flat = flatMesh(12, 0.03);
   const double radius = 1.2e-3, reach = 1e-4, skin = 5e-4, mergeCos = std::cos(10.0 * M_PI / 180.0);
   verify::Lcg u{42};
   auto dir = [&] { return Vec3(2 * u() - 1, 2 * u() - 1, 2 * u() - 1).normalized(); };
@@ -199,7 +181,7 @@ TEST_CASE("spheres in a moving mesh tube restart from a checkpoint to the same b
   // the state at the last rebuild. A restart must give the bits of the uninterrupted run (with
   // the spheres leaning on the tube at the checkpoint; a restart without the triangles fails).
   const double rc = 0.01 * std::cos(M_PI / 24);  // vertices at 10 mm
-  const StlMesh tube = tubeMesh(24, rc, 0.03);
+  const StlMesh tube = makeTubeMesh(rc, 0.0, 0.03, 24);
   auto world = [&] {
     WorldSettings s;
     s.timeStep = 2e-6;

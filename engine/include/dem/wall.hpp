@@ -83,4 +83,8 @@ std::expected<StlMesh, std::string> loadStlMesh(const std::string& path, double 
 /// Builds a BVH triangle-mesh shape from vertices (unit: m) and index triples.
 StlMesh makeTriangleMesh(const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& triangles);
 
+/// An open tube of `segments` flat faces about the z axis, z in [z0, z1], inscribed radius r
+/// (unit: m): the direct shear box's rings.
+StlMesh makeTubeMesh(double r, double z0, double z1, int segments);
+
 }  // namespace dem
