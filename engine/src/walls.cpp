@@ -328,6 +328,8 @@ StlMesh makeTriangleMesh(const std::vector<Vec3>& vertices, const std::vector<st
 
 StlMesh makeTubeMesh(double r, double z0, double z1, int segments) {
   if (segments < 3) throw std::invalid_argument("makeTubeMesh: segments " + std::to_string(segments) + " must be >= 3");
+  if (!(r > 0.0)) throw std::invalid_argument("makeTubeMesh: radius " + std::to_string(r) + " m must be > 0");
+  if (!(z1 > z0)) throw std::invalid_argument("makeTubeMesh: z1 " + std::to_string(z1) + " m must be > z0 " + std::to_string(z0) + " m");
   const double rv = r / std::cos(std::numbers::pi / segments);
   std::vector<Vec3> v;
   std::vector<std::array<int, 3>> t;

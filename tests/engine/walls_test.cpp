@@ -32,7 +32,6 @@ StlMesh flatMesh(int n, double L) {
   return makeTriangleMesh(v, t);
 }
 
-
 /// A wall of `shape` (material m); `inside` confines the particles inside a box or cylinder.
 WallDef shapeWall(std::shared_ptr<btCollisionShape> shape, MaterialId m, const std::string& name, bool inside = false) {
   WallDef d;
@@ -129,6 +128,13 @@ TEST_CASE("A sphere rests on top of a solid box at the Hertz overlap", "[engine]
 }
 
 // A moving floor carries a resting sphere at its speed: covered by verify case wall_moving.
+
+TEST_CASE("makeTubeMesh refuses a tube it cannot build, naming the argument", "[engine]") {
+  CHECK_THROWS_WITH(makeTubeMesh(0.01, 0.0, 0.01, 2), Catch::Contains("segments 2 must be >= 3"));
+  CHECK_THROWS_WITH(makeTubeMesh(0.0, 0.0, 0.01, 24), Catch::Contains("radius") && Catch::Contains("must be > 0"));
+  CHECK_THROWS_WITH(makeTubeMesh(0.01, 0.01, 0.01, 24), Catch::Contains("z1") && Catch::Contains("must be > z0"));
+  CHECK_NOTHROW(makeTubeMesh(0.01, 0.0, 0.01, 3));
+}
 
 TEST_CASE("a mesh entry's cached triangles give the same contact features as the BVH query while the sphere moves within the skin",
           "[engine][walls]") {
