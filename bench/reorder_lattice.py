@@ -16,8 +16,7 @@ Usage: reorder_lattice.py IN.xyz OUT.xyz zfast|slab:W|morton
 import os
 import sys
 
-A = 2.9e-3   # lattice spacing in a layer (gen_lattice.py)
-HZ = 1.90e-3  # layer pitch (gen_lattice.py)
+from gen_lattice import A, HZ  # the lattice spacing in a layer and the layer pitch
 
 
 def spread10(v):
