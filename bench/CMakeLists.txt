@@ -1,7 +1,7 @@
 # bench/: speed and memory benchmarks (library used by `seedlab bench`, plus the `bench` target).
 seedlab_folder_library(seedlab_bench
   PUBLIC_DEPS seedlab_engine seedlab_render seedlab_media
-  PRIVATE_DEPS fmt::fmt)
+  PRIVATE_DEPS fmt::fmt OpenMP::OpenMP_CXX)
 
 # `cmake --build build --target bench` runs the benchmarks and prints their figures.
 set(SEEDLAB_BENCH_LATTICE_DIR ${CMAKE_BINARY_DIR}/bench-lattice)
@@ -11,6 +11,7 @@ add_custom_target(bench
   COMMAND $<TARGET_FILE:seedlab> bench settle --lattice ${SEEDLAB_BENCH_LATTICE_DIR}/lattice_N10000.xyz --threads 1
   COMMAND $<TARGET_FILE:seedlab> bench settle --lattice ${SEEDLAB_BENCH_LATTICE_DIR}/lattice_N10000.xyz --threads 2 --no-peer
   COMMAND $<TARGET_FILE:seedlab> bench render
+  COMMAND $<TARGET_FILE:seedlab> bench memory
   DEPENDS seedlab
   USES_TERMINAL
-  COMMENT "Running benchmarks (engine settle beside LIGGGHTS, rendering)")
+  COMMENT "Running benchmarks (engine settle beside LIGGGHTS, rendering, host memory)")

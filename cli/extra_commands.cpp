@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bench/memory_bench.hpp"
 #include "bench/render_bench.hpp"
 #include "bench/settle_bench.hpp"
 #include "calib/campaign.hpp"
@@ -150,7 +151,7 @@ void registerExtraCommands(CLI::App& app) {
   });
 
   // bench
-  auto* bench = app.add_subcommand("bench", "Benchmarks: engine throughput (settle) and rendering (render)");
+  auto* bench = app.add_subcommand("bench", "Benchmarks: engine throughput (settle), rendering (render), host memory (memory)");
   bench->require_subcommand(1);
   auto so = std::make_shared<bench::SettleBenchOptions>();
   auto* settle = bench->add_subcommand("settle", "Settle the peer lattice and time particle-steps/s, beside LIGGGHTS");
@@ -182,6 +183,13 @@ void registerExtraCommands(CLI::App& app) {
     if (rc == cExitOk && !*noRig) rc = filmShare();
     setExitCode(rc);
   });
+
+  auto mo = std::make_shared<bench::MemoryBenchOptions>();
+  auto* memory = bench->add_subcommand("memory", "Time one core's streaming bandwidth from cache-sized to memory-sized working sets");
+  memory->add_option("--sizes", mo->sizesMiB, "working sets (MiB, the three arrays together)")->check(CLI::Range(0.0625, 16384.0));
+  memory->add_option("--repeats", mo->repeats, "timed rounds per size (the median is printed)")->check(CLI::Range(1, 100));
+  memory->add_option("--threads", mo->threads, "OpenMP threads")->check(CLI::Range(1, 256));
+  memory->callback([mo] { setExitCode(bench::runMemoryBench(*mo)); });
 
   auto co = std::make_shared<CalibrateOptions>();
   auto* cal = app.add_subcommand("calibrate", "Run (or resume) a calibration campaign from a PLAN.toml");

@@ -6,11 +6,15 @@
 
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -313,4 +317,27 @@ TEST_CASE("gap blindtest refuses a malformed --condition, a rig outside --rigs a
   std::ofstream(model) << "[effects]\nair_drag = [0.9]\n";
   checkUsageError(base + " --model " + model.string(), {model.string(), "no effects"});
   CHECK_FALSE(fs::exists(dir / "b"));
+}
+
+TEST_CASE("bench memory prints one positive bandwidth per working set and refuses options out of range", "[cli]") {
+  auto out = runSeedlab("bench memory --sizes 0.25 1 --repeats 1");
+  INFO(out.text);
+  REQUIRE(out.code == 0);
+  std::istringstream in(out.text);
+  std::string line;
+  std::vector<double> sizes, rates;
+  while (std::getline(in, line)) {
+    double mib = 0.0, rate = 0.0;
+    if (std::sscanf(line.c_str(), " %lf MiB: %lf GB/s", &mib, &rate) == 2) sizes.push_back(mib), rates.push_back(rate);
+  }
+  CHECK(sizes == std::vector<double>{0.25, 1.0});
+  for (double r : rates) CHECK((std::isfinite(r) && r > 0.0));
+  CHECK_THAT(out.text, Catch::Contains("largest working set within 20 % of the best bandwidth"));
+
+  for (auto [args, option] : {std::pair{"--repeats 0", "--repeats"}, std::pair{"--sizes 0", "--sizes"}, std::pair{"--threads 0", "--threads"}}) {
+    auto bad = runSeedlab(std::string("bench memory ") + args);
+    INFO(args << " -> " << bad.text);
+    CHECK(bad.code != 0);
+    CHECK_THAT(bad.text, Catch::Contains(option));
+  }
 }
