@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <new>
 #include <vector>
 
 namespace dem::bench {
@@ -22,19 +23,18 @@ void triadRange(double* A, const double* B, const double* C, double s, std::int6
   for (std::int64_t i = i0; i < i1; ++i) A[i] = B[i] + s * C[i];
 }
 
-/// a = b + s c over the whole arrays, `passes` times, the threads taking equal static ranges;
+/// a = b + s c over the whole arrays, `passes` times, each thread over its own equal range (one
+/// parallel region for all passes: no fork and join per pass to weigh on the small sets);
 /// returns the seconds of the whole.
 double triad(std::vector<double>& a, const std::vector<double>& b, const std::vector<double>& c, double s, int passes, int threads) {
   const auto n = static_cast<std::int64_t>(a.size());
   double* A = a.data();
   const double *B = b.data(), *C = c.data();
   const auto t0 = std::chrono::steady_clock::now();
-  for (int p = 0; p < passes; ++p) {
 #pragma omp parallel num_threads(threads)
-    {
-      const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
-      triadRange(A, B, C, s, n * t / nt, n * (t + 1) / nt);
-    }
+  {
+    const std::int64_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+    for (int p = 0; p < passes; ++p) triadRange(A, B, C, s, n * t / nt, n * (t + 1) / nt);
   }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -66,7 +66,13 @@ int runMemoryBench(const MemoryBenchOptions& o) {
   double sink = 0.0;
   for (double mib : o.sizesMiB) {
     const auto n = static_cast<std::size_t>(mib * 1024.0 * 1024.0 / (3.0 * sizeof(double)));
-    std::vector<double> a(n, 0.0), b(n, 1.0), c(n, 2.0);
+    std::vector<double> a, b, c;
+    try {
+      a.assign(n, 0.0), b.assign(n, 1.0), c.assign(n, 2.0);
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "seedlab bench memory: --sizes %g MiB: cannot allocate the three arrays\n", mib);
+      return 2;
+    }
     // Each timed round moves at least 1 GiB, so that the clock's resolution and the loop's start
     // do not matter for the small sets.
     const double bytes = 3.0 * sizeof(double) * static_cast<double>(n);
