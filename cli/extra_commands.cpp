@@ -186,9 +186,10 @@ void registerExtraCommands(CLI::App& app) {
 
   auto mo = std::make_shared<bench::MemoryBenchOptions>();
   auto* memory = bench->add_subcommand("memory", "Time one core's streaming bandwidth from cache-sized to memory-sized working sets");
-  memory->add_option("--sizes", mo->sizesMiB, "working sets (MiB, the three arrays together)")->check(CLI::Range(0.0625, 16384.0));
-  memory->add_option("--repeats", mo->repeats, "timed rounds per size (the median is printed)")->check(CLI::Range(1, 100));
-  memory->add_option("--threads", mo->threads, "OpenMP threads")->check(CLI::Range(1, 256));
+  // The ranges are checked by runMemoryBench, which names the option and its range.
+  memory->add_option("--sizes", mo->sizesMiB, "working sets (MiB, the three arrays together; 0.0625-16384)");
+  memory->add_option("--repeats", mo->repeats, "timed rounds per size, the median printed (1-100)");
+  memory->add_option("--threads", mo->threads, "OpenMP threads (1-256)");
   memory->callback([mo] { setExitCode(bench::runMemoryBench(*mo)); });
 
   auto co = std::make_shared<CalibrateOptions>();

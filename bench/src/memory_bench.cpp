@@ -10,6 +10,8 @@
 #include <new>
 #include <vector>
 
+#include "median.hpp"
+
 namespace dem::bench {
 namespace {
 
@@ -80,11 +82,10 @@ int runMemoryBench(const MemoryBenchOptions& o) {
     triad(a, b, c, 0.5, 1, o.threads);  // first touch: page faults outside the timing
     std::vector<double> rate;
     for (int r = 0; r < o.repeats; ++r) rate.push_back(bytes * passes / triad(a, b, c, 0.5 + r, passes, o.threads) / 1e9);
-    std::sort(rate.begin(), rate.end());
-    const double median = rate[rate.size() / 2];
+    const auto [lo, hi] = std::minmax_element(rate.begin(), rate.end());
     sink += a[n / 2];
-    medians.push_back(median);
-    fmt::print("  {:8.2f} MiB: {:7.1f} GB/s median ({:.1f} .. {:.1f})\n", mib, median, rate.front(), rate.back());
+    medians.push_back(median(rate));
+    fmt::print("  {:8.2f} MiB: {:7.1f} GB/s median ({:.1f} .. {:.1f})\n", mib, medians.back(), *lo, *hi);
   }
   // The cache these threads see: the largest working set within 20 % of the best bandwidth (the
   // smallest set is not always the fastest on a shared host).

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "dem/world.hpp"
+#include "median.hpp"
 
 namespace dem::bench {
 namespace {
@@ -264,12 +265,6 @@ double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log, bool re
 }
 
 namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 std::string spread(const std::vector<double>& v) {
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
