@@ -13,6 +13,7 @@
 
 #include "bench/memory_bench.hpp"
 #include "bench/render_bench.hpp"
+#include "bench/scaling_bench.hpp"
 #include "bench/settle_bench.hpp"
 #include "calib/campaign.hpp"
 #include "calib/design_table.hpp"
@@ -151,7 +152,7 @@ void registerExtraCommands(CLI::App& app) {
   });
 
   // bench
-  auto* bench = app.add_subcommand("bench", "Benchmarks: engine throughput (settle), rendering (render), host memory (memory)");
+  auto* bench = app.add_subcommand("bench", "Benchmarks: engine throughput (settle), its scaling with size and threads (scaling), rendering (render), host memory (memory)");
   bench->require_subcommand(1);
   auto so = std::make_shared<bench::SettleBenchOptions>();
   auto* settle = bench->add_subcommand("settle", "Settle the peer lattice and time particle-steps/s, beside LIGGGHTS");
@@ -170,6 +171,16 @@ void registerExtraCommands(CLI::App& app) {
     so->runPeer = !*noPeer;
     setExitCode(bench::runSettleBench(*so));
   });
+  auto sc = std::make_shared<bench::ScalingBenchOptions>();
+  auto* scaling = bench->add_subcommand("scaling", "Time settled beds of several sizes and thread counts in interleaved blocks: cost growth and speed-up");
+  // The ranges are checked by runScalingBench, which names the option and its range.
+  scaling->add_option("--lattice", sc->lattices, "lattice_N*.xyz files, smallest first (1-8; gen_lattice.py)")->required()->check(CLI::ExistingFile);
+  scaling->add_option("--threads", sc->threads, "OpenMP thread counts, every bed run with each (1-256)");
+  scaling->add_option("--rounds", sc->rounds, "rounds of one block per bed and thread count (1-50)");
+  scaling->add_option("--block-particle-steps", sc->blockParticleSteps, "particle-steps per block, the same for every bed (1e4-1e10)");
+  scaling->add_option("--settle-steps", sc->settleSteps, "settling steps before timing (0-1000000)");
+  scaling->add_option("--particle", sc->particle, "sphere, clump9 or bonded, as bench settle");
+  scaling->callback([sc] { setExitCode(bench::runScalingBench(*sc)); });
   auto ro = std::make_shared<bench::RenderBenchOptions>();
   auto* render = bench->add_subcommand("render", "Time rendering and H.264 encoding at 1280x720");
   render->add_option("--spheres", ro->sphereCounts, "sphere counts to time");

@@ -6,12 +6,14 @@
 #include "bench/settle_bench.hpp"
 
 #include <btBulletCollisionCommon.h>
+#include <sched.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +29,7 @@
 
 #include "dem/world.hpp"
 #include "median.hpp"
+#include "settle_world.hpp"
 
 namespace dem::bench {
 namespace {
@@ -37,26 +40,6 @@ double cpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-struct Lattice {
-  std::vector<Vec3> points;
-  Vec3 box = Vec3::Zero();
-};
-
-Lattice readLattice(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("bench settle: cannot open lattice '" + path + "' (generate it with gen_lattice.py N)");
-  Lattice l;
-  std::size_t n = 0;
-  if (!(f >> n >> l.box.x() >> l.box.y() >> l.box.z())) throw std::runtime_error("bench settle: bad header in '" + path + "' (want 'N Lx Ly Lz')");
-  l.points.reserve(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    Vec3 p;
-    if (!(f >> p.x() >> p.y() >> p.z())) throw std::runtime_error(fmt::format("bench settle: '{}' ends after {} of {} points", path, k, n));
-    l.points.push_back(p);
-  }
-  return l;
 }
 
 WallDef plane(const Vec3& n, double c, MaterialId m, const char* name) {
@@ -102,13 +85,28 @@ int runCommand(const std::string& cmd, std::string& output) {
 
 }  // namespace
 
-SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) {
-  const Lattice lat = readLattice(o.lattice);
+Lattice readLattice(const std::string& path, const std::string& command) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error(fmt::format("{}: cannot open lattice '{}' (generate it with gen_lattice.py N)", command, path));
+  Lattice l;
+  std::size_t n = 0;
+  if (!(f >> n >> l.box.x() >> l.box.y() >> l.box.z()))
+    throw std::runtime_error(fmt::format("{}: bad header in '{}' (want 'N Lx Ly Lz')", command, path));
+  l.points.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 p;
+    if (!(f >> p.x() >> p.y() >> p.z())) throw std::runtime_error(fmt::format("{}: '{}' ends after {} of {} points", command, path, k, n));
+    l.points.push_back(p);
+  }
+  return l;
+}
+
+World buildSettleWorld(const Lattice& lat, const std::string& particle, int threads) {
   const double R = 1.35e-3;
   WorldSettings s;
   s.timeStep = 1e-5;
   s.skin = 0.5e-3;
-  s.threads = o.threads;
+  s.threads = threads;
   World w(s);
   Material m;
   m.name = "bench";
@@ -121,7 +119,7 @@ SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) 
   ip.staticFriction = 0.5;
   ip.rollingFriction = 0.03;
   ip.rolling = RollingModel::ConstantTorque;
-  if (o.particle == "bonded") {
+  if (particle == "bonded") {
     // A bonded soil sample: lattice neighbours closer than 1.1 (R_i + R_j) bond at t = 0.
     BondParams bp;
     bp.normalStiffnessPerArea = 2e9;
@@ -140,15 +138,20 @@ SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) 
   w.addWall(plane(-Vec3::UnitX(), -L.x(), id, "x1"));
   w.addWall(plane(Vec3::UnitY(), 0.0, id, "y0"));
   w.addWall(plane(-Vec3::UnitY(), -L.y(), id, "y1"));
-  if (o.particle == "clump9") {
+  if (particle == "clump9") {
     const ClumpTemplate t = clump9(R);
     const MassProperties mp = computeMassProperties(t, m.density);
     for (const auto& p : lat.points) w.addClump(t, mp, id, Pose(Eigen::Translation3d(p)));
-  } else if (o.particle == "sphere" || o.particle == "bonded") {
+  } else if (particle == "sphere" || particle == "bonded") {
     for (const auto& p : lat.points) w.addSphere(p, R, id);
   } else {
-    throw std::runtime_error("bench settle: particle '" + o.particle + "' unknown (sphere, clump9, bonded)");
+    throw std::runtime_error("bench: --particle '" + particle + "' unknown (allowed: sphere, clump9, bonded)");
   }
+  return w;
+}
+
+SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) {
+  World w = buildSettleWorld(readLattice(o.lattice, "bench settle"), o.particle, o.threads);
   SettleBenchResult r;
   r.particles = w.bodyCount();
   r.spheres = w.sphereCount();
@@ -204,7 +207,7 @@ double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log, bool re
     log << "  peer: liggghts not installed (apt-get install liggghts openmpi-bin); skipped\n";
     return -1.0;
   }
-  const Lattice lat = readLattice(o.lattice);
+  const Lattice lat = readLattice(o.lattice, "bench settle");
   const std::string peer = std::filesystem::absolute(findPeerDir(o)).string();
   if (!std::filesystem::exists(peer + "/ligg_model.in")) {
     log << "  peer: no ligg_model.in in '" << peer << "'; skipped\n";
@@ -264,18 +267,16 @@ double measurePeerSettle(const SettleBenchOptions& o, std::ostream& log, bool re
   return static_cast<double>(atoms) / perStep[perStep.size() / 2];
 }
 
-namespace {
-
-std::string spread(const std::vector<double>& v) {
-  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-  return fmt::format("median {:.2f}, range {:.2f}-{:.2f}", median(v), *lo, *hi);
-}
-
 /// Round trip of one cache line between two threads (ns, median of 5 runs of 20 000 bounces).
 /// The two cores of a VM may share a last-level cache (about 90 ns here) or sit on different dies
 /// (about 350 ns); the second makes every line that the two threads share cost several times
 /// more, so the two-thread scaling depends on where the host put the cores.
 double coreRoundTripNs() {
+  // A thread bound to one core (OMP_PROC_BIND binds the initial thread too) would start the other
+  // thread on the same core, where each bounce waits for a time slice.
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  if (sched_getaffinity(0, sizeof mask, &mask) != 0 || CPU_COUNT(&mask) < 2) return std::nan("");
   constexpr long cBounces = 20000;
   std::vector<double> runs;
   for (int run = 0; run < 5; ++run) {
@@ -299,7 +300,12 @@ double coreRoundTripNs() {
   return median(runs);
 }
 
-}  // namespace
+std::string coreProbeReport(double before, double after, const char* span) {
+  if (std::isnan(before) || std::isnan(after)) return "cores: not probed (this thread is bound to one core)\n";
+  return fmt::format("cores: one cache line bounced between two threads takes {:.0f} ns per round trip before {}, {:.0f} ns after "
+                     "(about 90 ns within one last-level cache, 350 ns across dies)\n",
+                     before, span, after);
+}
 
 int runSettleBench(const SettleBenchOptions& o) {
   try {
@@ -312,10 +318,7 @@ int runSettleBench(const SettleBenchOptions& o) {
       const bool probe = o.threads > 1 && std::thread::hardware_concurrency() > 1;
       const double tripBefore = probe ? coreRoundTripNs() : 0.0;
       const SettleBenchResult r = measureSettle(o, std::cout);
-      if (probe)
-        std::cout << fmt::format("cores: one cache line bounced between two threads takes {:.0f} ns per round trip before the run, "
-                                 "{:.0f} ns after (about 90 ns within one last-level cache, 350 ns across dies)\n",
-                                 tripBefore, coreRoundTripNs());
+      if (probe) std::cout << coreProbeReport(tripBefore, coreRoundTripNs(), "the run");
       std::cout << fmt::format("ours:  N = {} bodies ({} spheres), settled bed {:.3e} particle-steps/s ({:.1f} ns/particle-step), "
                                "flowing (settling) {:.3e} particle-steps/s, {} contacts, {} bonds ({} broken), {:.0f} B/particle, {} rebuilds in timed blocks\n",
                                r.particles, r.spheres, r.settledRate, 1e9 / r.settledRate, r.settleRate, r.contacts, r.bonds, r.brokenBonds,

@@ -341,3 +341,69 @@ TEST_CASE("bench memory prints one positive bandwidth per working set and refuse
     CHECK_THAT(bad.text, Catch::Contains(option));
   }
 }
+
+namespace {
+
+/// A loose lattice laid out as gen_lattice.py lays it (R = 1.35 mm, spacing 2.9 mm, layer pitch
+/// 1.9 mm, odd layers shifted by half a spacing), without the jitter: nx * ny * layers spheres.
+fs::path writeLattice(const fs::path& dir, int nx, int ny, int layers) {
+  const double a = 2.9e-3, hz = 1.9e-3, r = 1.35e-3;
+  fs::create_directories(dir);
+  const auto path = dir / ("lattice_" + std::to_string(nx * ny * layers) + ".xyz");
+  std::ofstream f(path);
+  f << nx * ny * layers << " " << (nx + 0.5) * a << " " << (ny + 0.5) * a << " " << 0.04 << "\n";
+  for (int k = 0; k < layers; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const double sh = 0.5 * a * (k % 2);
+        f << (i + 0.5) * a + sh << " " << (j + 0.5) * a + sh << " " << r + 0.05e-3 + k * hz << "\n";
+      }
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("bench scaling times every bed in every round, compares sizes and thread counts, and refuses bad options", "[cli]") {
+  const auto dir = scratch("scaling");
+  const auto small = writeLattice(dir, 3, 2, 2), large = writeLattice(dir, 6, 4, 2);
+  const std::string base = "bench scaling --lattice " + small.string() + " " + large.string();
+  auto out = runSeedlab(base + " --threads 1 2 --rounds 2 --block-particle-steps 1e4 --settle-steps 20");
+  INFO(out.text);
+  REQUIRE(out.code == 0);
+  // Every bed holds the lattice's spheres, each lattice with each thread count.
+  for (const char* bed : {"lattice_12.xyz, 12 bodies, 1 thread(s)", "lattice_12.xyz, 12 bodies, 2 thread(s)", "lattice_48.xyz, 48 bodies, 1 thread(s)",
+                          "lattice_48.xyz, 48 bodies, 2 thread(s)"})
+    CHECK_THAT(out.text, Catch::Contains(std::string("settled ") + bed));
+  // One line per round, with one positive, finite cost per bed.
+  std::istringstream in(out.text);
+  std::string line;
+  int rounds = 0;
+  while (std::getline(in, line)) {
+    const auto colon = line.find("beds 1-4:");
+    if (line.rfind("round ", 0) != 0 || colon == std::string::npos) continue;
+    ++rounds;
+    std::istringstream values(line.substr(colon + 9));
+    std::vector<double> ns;
+    for (double v; values >> v;) ns.push_back(v);
+    CHECK(ns.size() == 4);
+    for (double v : ns) CHECK((std::isfinite(v) && v > 0.0));
+  }
+  CHECK(rounds == 2);
+  // Sizes compared at each thread count, thread counts at each size.
+  for (const char* s : {"size: 12 -> 48 bodies on 1 thread(s)", "size: 12 -> 48 bodies on 2 thread(s)", "threads: 12 bodies, 2 thread(s) over 1",
+                        "threads: 48 bodies, 2 thread(s) over 1"})
+    CHECK_THAT(out.text, Catch::Contains(s));
+
+  checkUsageError(base + " --rounds 0", {"--rounds 0", "1-50"});
+  checkUsageError(base + " --threads 1 0", {"--threads 0", "1-256"});
+  checkUsageError(base + " --block-particle-steps 10", {"--block-particle-steps 10", "1e4-1e10"});
+  checkUsageError(base + " --settle-steps -1", {"--settle-steps -1", "0-1000000"});
+  // A lattice shorter than its header says: named, with how far it got.
+  const auto cut = dir / "cut.xyz";
+  std::ofstream(cut) << "12 0.01 0.01 0.04\n0.001 0.001 0.002\n";
+  auto bad = runSeedlab("bench scaling --lattice " + cut.string());
+  INFO(bad.text);
+  CHECK(bad.code == 1);
+  CHECK_THAT(bad.text, Catch::Contains(cut.string()));
+  CHECK_THAT(bad.text, Catch::Contains("ends after 1 of 12 points"));
+}
