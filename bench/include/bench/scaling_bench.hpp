@@ -3,9 +3,10 @@
 /// count. One process builds and settles the settle benchmark's bed (bench/settle_bench.hpp) for
 /// every (lattice, threads) pair, then times one block of each in turn, round after round, so
 /// that the host's drift (2-core VMs here drift by 20 % within minutes) falls on every pair alike.
-/// Each round's ratio to the first pair is taken between blocks run next to each other; the
-/// medians of those ratios are the figures: the growth of the cost from the smallest to the
-/// largest bed, and the speed-up of T threads over one.
+/// Every ratio is taken within a round, between blocks run seconds apart, and the medians of the
+/// rounds' ratios are the figures: the growth of the cost per particle-step from the first lattice
+/// to each other one at each thread count, and the speed-up of each thread count over the first
+/// at each lattice.
 #include <string>
 #include <vector>
 
