@@ -180,6 +180,7 @@ void registerExtraCommands(CLI::App& app) {
   scaling->add_option("--block-particle-steps", sc->blockParticleSteps, "particle-steps per block, the same for every bed (1e4-1e10)");
   scaling->add_option("--settle-steps", sc->settleSteps, "settling steps before timing (0-1000000)");
   scaling->add_option("--particle", sc->particle, "sphere, clump9 or bonded, as bench settle");
+  scaling->add_option("--plot", sc->plot, "also write a PNG of every bed's cost, round by round");
   scaling->callback([sc] { setExitCode(bench::runScalingBench(*sc)); });
   auto ro = std::make_shared<bench::RenderBenchOptions>();
   auto* render = bench->add_subcommand("render", "Time rendering and H.264 encoding at 1280x720");

@@ -13,6 +13,7 @@
 #include <thread>
 #include <utility>
 
+#include "media/plot.hpp"
 #include "median.hpp"
 #include "settle_world.hpp"
 
@@ -134,6 +135,23 @@ int runScalingBench(const ScalingBenchOptions& o) {
                                  a.bodies(), b.threads, a.threads, spread(up));
       }
     if (probe) std::cout << coreProbeReport(tripBefore, coreRoundTripNs(), "the rounds");
+    if (!o.plot.empty()) {
+      media::Plot p;
+      p.title = "bench scaling: cost per particle-step, round by round";
+      p.xLabel = "round";
+      p.yLabel = "wall clock per particle-step (ns)";
+      p.yMin = 0.0;
+      for (std::size_t k = 0; k < n; ++k) {
+        std::vector<double> x;
+        for (int r = 0; r < o.rounds; ++r) x.push_back(static_cast<double>(r + 1));
+        p.add(fmt::format("bed {}: {}", k + 1, label(beds[k])), x, beds[k].ns);
+      }
+      if (auto ok = p.savePng(o.plot); !ok) {
+        std::cerr << "seedlab bench scaling: --plot " << o.plot << ": " << ok.error() << "\n";
+        return 1;
+      }
+      std::cout << "plot: " << o.plot << "\n";
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "seedlab " << e.what() << "\n";

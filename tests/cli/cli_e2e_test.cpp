@@ -367,9 +367,15 @@ TEST_CASE("bench scaling times every bed in every round, compares sizes and thre
   const auto dir = scratch("scaling");
   const auto small = writeLattice(dir, 3, 2, 2), large = writeLattice(dir, 6, 4, 2);
   const std::string base = "bench scaling --lattice " + small.string() + " " + large.string();
-  auto out = runSeedlab(base + " --threads 1 2 --rounds 2 --block-particle-steps 1e4 --settle-steps 20");
+  const auto plot = dir / "rounds.png";
+  auto out = runSeedlab(base + " --threads 1 2 --rounds 2 --block-particle-steps 1e4 --settle-steps 20 --plot " + plot.string());
   INFO(out.text);
   REQUIRE(out.code == 0);
+  // The plot of the rounds is a PNG.
+  std::ifstream png(plot, std::ios::binary);
+  char magic[8] = {};
+  png.read(magic, 8);
+  CHECK(std::string(magic + 1, 3) == "PNG");
   // Every bed holds the lattice's spheres, each lattice with each thread count.
   for (const char* bed : {"lattice_12.xyz, 12 bodies, 1 thread(s)", "lattice_12.xyz, 12 bodies, 2 thread(s)", "lattice_48.xyz, 48 bodies, 1 thread(s)",
                           "lattice_48.xyz, 48 bodies, 2 thread(s)"})
@@ -398,6 +404,11 @@ TEST_CASE("bench scaling times every bed in every round, compares sizes and thre
   checkUsageError(base + " --threads 1 0", {"--threads 0", "1-256"});
   checkUsageError(base + " --block-particle-steps 10", {"--block-particle-steps 10", "1e4-1e10"});
   checkUsageError(base + " --settle-steps -1", {"--settle-steps -1", "0-1000000"});
+  // A plot that cannot be written: named, after the rounds.
+  auto unwritable = runSeedlab(base + " --rounds 1 --block-particle-steps 1e4 --settle-steps 0 --plot " + (dir / "no" / "such" / "dir.png").string());
+  INFO(unwritable.text);
+  CHECK(unwritable.code == 1);
+  CHECK_THAT(unwritable.text, Catch::Contains("--plot"));
   // A lattice shorter than its header says: named, with how far it got.
   const auto cut = dir / "cut.xyz";
   std::ofstream(cut) << "12 0.01 0.01 0.04\n0.001 0.001 0.002\n";
