@@ -141,6 +141,9 @@ int runScalingBench(const ScalingBenchOptions& o) {
       p.xLabel = "round";
       p.yLabel = "wall clock per particle-step (ns)";
       p.yMin = 0.0;
+      double top = 0.0;
+      for (const Bed& b : beds) top = std::max(top, *std::max_element(b.ns.begin(), b.ns.end()));
+      p.yMax = (1.25 + 0.06 * static_cast<double>(n)) * top;  // room above the data for the legend
       for (std::size_t k = 0; k < n; ++k) {
         std::vector<double> x;
         for (int r = 0; r < o.rounds; ++r) x.push_back(static_cast<double>(r + 1));
