@@ -30,7 +30,7 @@ struct Bed {
   int threads = 1;
   World world;
   int steps = 1;                ///< per block
-  long rebuildsBefore = 0;      ///< neighbour rebuilds when timing began
+  PhaseTimes before;            ///< the world's phase times when timing began
   std::vector<double> ns;       ///< per round (unit: ns per particle-step)
   std::size_t bodies() const { return world.bodyCount(); }
 };
@@ -80,11 +80,11 @@ int runScalingBench(const ScalingBenchOptions& o) {
       const Lattice lattice = readLattice(path, "bench scaling: --lattice");
       for (int t : o.threads) {
         const auto t0 = Clock::now();
-        Bed b{path, t, buildSettleWorld(lattice, o.particle, t), 1, 0, {}};
+        Bed b{path, t, buildSettleWorld(lattice, o.particle, t), 1, {}, {}};
         run(b.world, o.settleSteps);
         run(b.world, cWarmupSteps);
         b.steps = std::max(1, static_cast<int>(std::lround(o.blockParticleSteps / static_cast<double>(b.bodies()))));
-        b.rebuildsBefore = static_cast<long>(b.world.phaseTimes().rebuilds);
+        b.before = b.world.phaseTimes();
         std::cout << fmt::format("  settled {}: {} + {} steps in {:.1f} s; blocks of {} steps\n", label(b), o.settleSteps, cWarmupSteps,
                                  std::chrono::duration<double>(Clock::now() - t0).count(), b.steps);
         std::cout.flush();
@@ -113,9 +113,14 @@ int runScalingBench(const ScalingBenchOptions& o) {
     std::cout << fmt::format("summary of {} rounds (ns per particle-step, wall clock):\n", o.rounds);
     for (std::size_t k = 0; k < n; ++k) {
       const Bed& b = beds[k];
-      std::cout << fmt::format("  bed {}: {}; {} rebuilds in the timed blocks, {:.0f} B/particle\n", k + 1, spread(b.ns),
-                               static_cast<long>(b.world.phaseTimes().rebuilds) - b.rebuildsBefore,
-                               static_cast<double>(b.world.memoryBytes()) / static_cast<double>(b.bodies()));
+      const PhaseTimes& ph = b.world.phaseTimes();
+      const double per = 1e9 / (static_cast<double>(o.rounds) * b.steps * static_cast<double>(b.bodies()));  // s -> ns per particle-step
+      std::cout << fmt::format("  bed {}: {}; {} rebuilds in the timed blocks, {:.0f} B/particle; phases over the blocks (ns per particle-step): "
+                               "contact forces {:.1f}, integration {:.1f}, rebuilds {:.1f}\n",
+                               k + 1, spread(b.ns), ph.rebuilds - b.before.rebuilds,
+                               static_cast<double>(b.world.memoryBytes()) / static_cast<double>(b.bodies()),
+                               per * (ph.contactForces - b.before.contactForces), per * (ph.integrate - b.before.integrate),
+                               per * (ph.broadPhase - b.before.broadPhase));
     }
     // Ratios within each round, then their median: beds i * T + j (lattice i, thread count j).
     const std::size_t nt = o.threads.size();

@@ -395,6 +395,16 @@ TEST_CASE("bench scaling times every bed in every round, compares sizes and thre
     for (double v : ns) CHECK((std::isfinite(v) && v > 0.0));
   }
   CHECK(rounds == 2);
+  // Each bed's summary splits its blocks' time by phase, the contact pass taking some of it.
+  std::istringstream summary(out.text);
+  int split = 0;
+  while (std::getline(summary, line)) {
+    const auto at = line.find("contact forces ");
+    if (line.rfind("  bed ", 0) != 0 || at == std::string::npos) continue;
+    ++split;
+    CHECK(std::stod(line.substr(at + 15)) > 0.0);
+  }
+  CHECK(split == 4);
   // Sizes compared at each thread count, thread counts at each size.
   for (const char* s : {"size: 12 -> 48 bodies on 1 thread(s)", "size: 12 -> 48 bodies on 2 thread(s)", "threads: 12 bodies, 2 thread(s) over 1",
                         "threads: 48 bodies, 2 thread(s) over 1"})

@@ -70,18 +70,29 @@ TEST_CASE("a run whose process died reads as interrupted, never done", "[store]"
     ::pause();  // "running" until killed
     ::_exit(0);
   }
-  // Wait until the child's record exists, then kill it hard.
-  for (int i = 0; i < 500; ++i) {
+  // Wait until the child's record exists, then kill it hard. The wait ends as soon as the record
+  // is there, or the child has exited (its code says why: 3, no store; 4, no record). Its limit
+  // is generous: a full-suite run on the loaded 2-core machine once failed this test with a
+  // 5-second limit, and creating the database syncs the disk.
+  bool recorded = false;
+  int early = -1;  // the child's exit status, if it exited before being killed
+  for (int i = 0; i < 6000 && !recorded && early < 0; ++i) {
     auto s = RunStore::open(path.string());
     if (s) {
       auto l = s->list();
-      if (l && !l->empty()) break;
+      recorded = l && !l->empty();
     }
-    ::usleep(10000);
+    int st = 0;
+    if (!recorded && ::waitpid(child, &st, WNOHANG) == child) early = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    if (!recorded && early < 0) ::usleep(10000);
   }
-  ::kill(child, SIGKILL);
-  int status = 0;
-  ::waitpid(child, &status, 0);
+  if (early < 0) {
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+  }
+  INFO("the child exited early with status " << early);
+  REQUIRE(recorded);
   auto store = RunStore::open(path.string());
   REQUIRE(store);
   auto runs = store->list();
