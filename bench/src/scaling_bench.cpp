@@ -49,10 +49,6 @@ std::string optionError(const ScalingBenchOptions& o) {
   return {};
 }
 
-void run(World& w, int steps) {
-  if (auto e = w.steps(steps); !e) throw std::runtime_error("bench scaling: " + e.error().message);
-}
-
 std::string label(const Bed& b) {
   return fmt::format("{}, {} bodies, {} thread(s)", std::filesystem::path(b.lattice).filename().string(), b.bodies(), b.threads);
 }
@@ -81,8 +77,8 @@ int runScalingBench(const ScalingBenchOptions& o) {
       for (int t : o.threads) {
         const auto t0 = Clock::now();
         Bed b{path, t, buildSettleWorld(lattice, o.particle, t), 1, {}, {}};
-        run(b.world, o.settleSteps);
-        run(b.world, cWarmupSteps);
+        stepOrThrow(b.world, o.settleSteps, "bench scaling");
+        stepOrThrow(b.world, cWarmupSteps, "bench scaling");
         b.steps = std::max(1, static_cast<int>(std::lround(o.blockParticleSteps / static_cast<double>(b.bodies()))));
         b.before = b.world.phaseTimes();
         std::cout << fmt::format("  settled {}: {} + {} steps in {:.1f} s; blocks of {} steps\n", label(b), o.settleSteps, cWarmupSteps,
@@ -101,7 +97,7 @@ int runScalingBench(const ScalingBenchOptions& o) {
       for (std::size_t q = 0; q < n; ++q) {
         Bed& b = beds[(q + static_cast<std::size_t>(r)) % n];
         const auto t0 = Clock::now();
-        run(b.world, b.steps);
+        stepOrThrow(b.world, b.steps, "bench scaling");
         const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
         b.ns.push_back(1e9 * sec / (static_cast<double>(b.steps) * static_cast<double>(b.bodies())));
       }
@@ -114,13 +110,10 @@ int runScalingBench(const ScalingBenchOptions& o) {
     for (std::size_t k = 0; k < n; ++k) {
       const Bed& b = beds[k];
       const PhaseTimes& ph = b.world.phaseTimes();
-      const double per = 1e9 / (static_cast<double>(o.rounds) * b.steps * static_cast<double>(b.bodies()));  // s -> ns per particle-step
-      std::cout << fmt::format("  bed {}: {}; {} rebuilds in the timed blocks, {:.0f} B/particle; phases over the blocks (ns per particle-step): "
-                               "contact forces {:.1f}, integration {:.1f}, rebuilds {:.1f}\n",
+      std::cout << fmt::format("  bed {}: {}; {} rebuilds in the timed blocks, {:.0f} B/particle; phases over the blocks (ns per particle-step): {}\n",
                                k + 1, spread(b.ns), ph.rebuilds - b.before.rebuilds,
                                static_cast<double>(b.world.memoryBytes()) / static_cast<double>(b.bodies()),
-                               per * (ph.contactForces - b.before.contactForces), per * (ph.integrate - b.before.integrate),
-                               per * (ph.broadPhase - b.before.broadPhase));
+                               phaseSplit(b.before, ph, static_cast<double>(o.rounds) * b.steps * static_cast<double>(b.bodies())));
     }
     // Ratios within each round, then their median: beds i * T + j (lattice i, thread count j).
     const std::size_t nt = o.threads.size();

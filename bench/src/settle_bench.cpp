@@ -150,15 +150,24 @@ World buildSettleWorld(const Lattice& lat, const std::string& particle, int thre
   return w;
 }
 
+void stepOrThrow(World& w, int steps, const char* command) {
+  if (auto e = w.steps(steps); !e) throw std::runtime_error(std::string(command) + ": " + e.error().message);
+}
+
+std::string phaseSplit(const PhaseTimes& before, const PhaseTimes& after, double particleSteps) {
+  const double per = 1e9 / particleSteps;  // s -> ns per particle-step
+  return fmt::format("contact forces {:.1f}, integration {:.1f}, wall geometry {:.1f}, rebuilds {:.1f}", per * (after.contactForces - before.contactForces),
+                     per * (after.integrate - before.integrate), per * (after.narrowPhase - before.narrowPhase),
+                     per * (after.broadPhase - before.broadPhase));
+}
+
 SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) {
   World w = buildSettleWorld(readLattice(o.lattice, "bench settle"), o.particle, o.threads);
   SettleBenchResult r;
   r.particles = w.bodyCount();
   r.spheres = w.sphereCount();
   const double n = static_cast<double>(r.particles);
-  auto run = [&](int steps) {
-    if (auto e = w.steps(steps); !e) throw std::runtime_error("bench settle: " + e.error().message);
-  };
+  auto run = [&](int steps) { stepOrThrow(w, steps, "bench settle"); };
   auto t0 = Clock::now();
   run(o.settleSteps);
   const double settleSec = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -169,7 +178,6 @@ SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) 
   const int steps = o.steps > 0 ? o.steps : defaultSteps(r.particles);
   const int blocks = std::clamp(o.blocks, 1, 8);
   std::vector<double> perStep;
-  const long rebuilds0 = static_cast<long>(w.phaseTimes().rebuilds);
   const PhaseTimes ph0 = w.phaseTimes();
   for (int b = 0; b < blocks; ++b) {
     t0 = Clock::now();
@@ -182,15 +190,9 @@ SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) 
     log << fmt::format("  ours block {}: {} steps, {:.4e} s/step (CPU {:.4e} s/step, {:.1f} ns CPU/particle-step)\n", b + 1, steps, sec / steps,
                        cpu / steps, 1e9 * cpu / steps / static_cast<double>(w.bodyCount()));
   }
-  r.rebuildsSettled = static_cast<long>(w.phaseTimes().rebuilds) - rebuilds0;
-  {
-    const PhaseTimes ph = w.phaseTimes();
-    const double per = 1e9 / (static_cast<double>(blocks) * steps * n);
-    log << fmt::format("  ours phases (wall clock, ns/particle-step over the blocks): contact forces {:.1f}, integration {:.1f}, "
-                       "wall geometry {:.1f}, rebuilds {:.1f}\n",
-                       per * (ph.contactForces - ph0.contactForces), per * (ph.integrate - ph0.integrate),
-                       per * (ph.narrowPhase - ph0.narrowPhase), per * (ph.broadPhase - ph0.broadPhase));
-  }
+  r.rebuildsSettled = static_cast<long>(w.phaseTimes().rebuilds - ph0.rebuilds);
+  log << "  ours phases (wall clock, ns/particle-step over the blocks): " << phaseSplit(ph0, w.phaseTimes(), static_cast<double>(blocks) * steps * n)
+      << "\n";
   std::sort(perStep.begin(), perStep.end());
   r.settledRate = n / perStep[perStep.size() / 2];
   r.contacts = w.activeContactCount();

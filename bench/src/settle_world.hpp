@@ -21,6 +21,13 @@ Lattice readLattice(const std::string& path, const std::string& command);
 /// with type A rolling, dt = 1e-5 s, `threads` OpenMP threads. Throws on an unknown particle.
 World buildSettleWorld(const Lattice& lattice, const std::string& particle, int threads);
 
+/// w.steps(steps), or std::runtime_error("COMMAND: the step's error") (a NaN or runaway bed).
+void stepOrThrow(World& w, int steps, const char* command);
+
+/// "contact forces C, integration I, wall geometry G, rebuilds R": the world's phase times
+/// between two readings, in ns per particle-step over `particleSteps`.
+std::string phaseSplit(const PhaseTimes& before, const PhaseTimes& after, double particleSteps);
+
 /// Round trip of one cache line between two threads (ns, median of 5 runs of 20 000 bounces): where
 /// the host put the two cores (README, Engine, Speed). NaN when the calling thread may run on one
 /// core only (a bound OpenMP initial thread), where the bounce would measure time slices.
