@@ -24,12 +24,12 @@ std::uint64_t splitmix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// The diagnoser: reads the file, nothing else about the draw.
+// The diagnoser: reads the file, nothing else about the draw. Returns the effect it names and
+// that effect's fitted strength (params[0]; NaN for a switch).
 std::expected<std::pair<std::string, double>, std::string> diagnoseBlind(const SimulatorFactory& factory,
                                                                          const EffectCatalogue& catalogue,
                                                                          const std::filesystem::path& labFile,
-                                                                         const BlindTestOptions& options,
-                                                                         const std::string& strengthOf) {
+                                                                         const BlindTestOptions& options) {
   auto lab = loadLabData(labFile);
   if (!lab) return std::unexpected(lab.error());
   DiagnosisOptions o = options.diagnosis;
@@ -37,10 +37,11 @@ std::expected<std::pair<std::string, double>, std::string> diagnoseBlind(const S
   o.greedy = false;
   auto d = diagnose(factory(), catalogue, *lab, options.baseline, o);
   if (!d) return std::unexpected(d.error());
+  const std::string named = d->topEffect();
   double strength = std::numeric_limits<double>::quiet_NaN();
   for (const auto& f : d->ranking)
-    if (f.effects.size() == 1 && f.effects.front() == strengthOf) strength = f.strength(strengthOf);
-  return std::pair{d->topEffect(), strength};
+    if (f.effects.size() == 1 && f.effects.front() == named) strength = f.strength(named);
+  return std::pair{named, strength};
 }
 
 }  // namespace
@@ -117,14 +118,17 @@ std::expected<BlindTestResult, std::string> blindTest(const SimulatorFactory& si
           !ok)
         return std::unexpected(ok.error());
     }
-    auto diag = diagnoseBlind(simulatorFactory, catalogue, draw.labFile, options, draw.hidden);
+    auto diag = diagnoseBlind(simulatorFactory, catalogue, draw.labFile, options);
     if (!diag) return std::unexpected(diag.error());
     draw.diagnosed = diag->first;
     draw.fittedStrength = diag->second;
     if (draw.diagnosed == draw.hidden) ++hits;
-    // A switch (an effect without parameters) has no strength to recover.
+    // A switch (an effect without parameters) has no strength to recover. A draw whose effect was
+    // misnamed has recovered no strength: its error is NaN and it counts as failed in the median.
     if (!draw.hiddenParams.empty()) {
-      draw.strengthError = std::abs(draw.fittedStrength - draw.hiddenParams[0]) / std::abs(draw.hiddenParams[0]);
+      draw.strengthError = draw.diagnosed == draw.hidden
+                               ? std::abs(draw.fittedStrength - draw.hiddenParams[0]) / std::abs(draw.hiddenParams[0])
+                               : std::numeric_limits<double>::quiet_NaN();
       errors.push_back(std::isfinite(draw.strengthError) ? draw.strengthError : 1e9);
     } else {
       draw.strengthError = std::numeric_limits<double>::quiet_NaN();

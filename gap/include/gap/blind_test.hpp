@@ -37,8 +37,8 @@ struct BlindDraw {
   std::string hidden;                 ///< hidden effect
   std::vector<double> hiddenParams;   ///< its hidden parameters
   std::string diagnosed;              ///< top-ranked effect of the blind diagnosis
-  double fittedStrength = 0.0;        ///< fitted params[0] of the hidden effect's fit
-  double strengthError = 0.0;         ///< |fitted - hidden| / |hidden| of params[0] (unit: 1; NaN for a switch)
+  double fittedStrength = 0.0;        ///< fitted params[0] of the diagnosed effect (NaN for a switch)
+  double strengthError = 0.0;         ///< |fitted - hidden| / |hidden| of params[0] (unit: 1; NaN for a switch, or where the effect was misnamed)
   std::string labFile;                ///< the only thing the diagnoser read
 };
 
@@ -46,7 +46,7 @@ struct BlindDraw {
 struct BlindTestResult {
   std::vector<BlindDraw> draws;          ///< every draw
   double top1Accuracy = 0.0;             ///< fraction of draws whose top effect is the hidden one
-  double medianStrengthError = 0.0;      ///< median strengthError over the draws of effects with parameters (unit: 1; NaN if none)
+  double medianStrengthError = 0.0;      ///< median strengthError over the draws of effects with parameters, a misnamed draw counted as failed (unit: 1; NaN if none)
   int strengthDraws = 0;                 ///< draws that had a strength to recover
   std::vector<std::string> effectNames;  ///< rows/columns of the confusion matrix
   std::vector<std::vector<int>> confusion;  ///< confusion[hidden][diagnosed] counts
