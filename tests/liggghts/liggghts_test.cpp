@@ -8,8 +8,10 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -65,7 +67,20 @@ std::expected<rigs::RigResult, std::string> runIn(rigs::Rig& rig, const rigs::Pa
   return rig.run(ctx);
 }
 
-bool haveLiggghts() { return !findExecutable("liggghts").empty() && !findExecutable("mpirun").empty(); }
+/// Whether the peer engine can run. Without it a case fails: scripts/install-deps.sh installs
+/// liggghts and openmpi-bin, so a missing engine is a broken set-up, not a pass. Setting
+/// SEEDLAB_ALLOW_NO_LIGGGHTS=1 turns that into a warning, for machines without the peer.
+bool haveLiggghts() {
+  if (!findExecutable("liggghts").empty() && !findExecutable("mpirun").empty()) return true;
+  const char* allow = std::getenv("SEEDLAB_ALLOW_NO_LIGGGHTS");
+  if (allow != nullptr && std::string(allow) == "1") {
+    WARN("SKIPPED (SEEDLAB_ALLOW_NO_LIGGGHTS=1): liggghts or mpirun is not on PATH");
+    return false;
+  }
+  FAIL("liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin; "
+       "SEEDLAB_ALLOW_NO_LIGGGHTS=1 skips the peer-engine cases)");
+  return false;
+}
 
 }  // namespace
 
@@ -174,10 +189,7 @@ TEST_CASE("liggghts: dump reader and rigid fit recover a moving, spinning clump"
 
 TEST_CASE("liggghts: the drop tower with a sphere (e = 0.5) end to end agrees with the closed form and our engine",
           "[liggghts][drop_tower]") {
-  if (!haveLiggghts()) {
-    WARN("SKIPPED: liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin)");
-    return;
-  }
+  if (!haveLiggghts()) return;
   constexpr double cE = 0.5;
   const auto params = dropParams({{"run.seed_kind", "sphere"},
                                   {"run.bed", "plane"},
@@ -211,10 +223,7 @@ TEST_CASE("liggghts: the drop tower with a sphere (e = 0.5) end to end agrees wi
 // engines and a mean over a few replicates is no test; see liggghts/README.md.)
 TEST_CASE("liggghts: each seed clump dropped in its template orientation rebounds alike on both engines",
           "[liggghts][drop_tower][.slow]") {
-  if (!haveLiggghts()) {
-    WARN("SKIPPED: liggghts or mpirun is not on PATH");
-    return;
-  }
+  if (!haveLiggghts()) return;
   for (const char* kind : {"soybean", "red_bean", "kidney_bean"}) {
     const auto params = dropParams({{"run.seed_kind", kind}, {"run.bed", "plane"}, {"engine.coulomb", "total_normal"},
                                     {"seed.orientation", "fixed"}, {"drop.max_time_s", 1.0}});
@@ -256,10 +265,7 @@ TEST_CASE("liggghts: the ramp backend is registered and refuses a frozen bed wit
 TEST_CASE("liggghts: a sphere with type-A rolling resistance rolls down the ramp as on our engine and as the closed "
           "forms say",
           "[liggghts][ramp]") {
-  if (!haveLiggghts()) {
-    WARN("SKIPPED: liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin)");
-    return;
-  }
+  if (!haveLiggghts()) return;
   const double muR = 0.2, g = 9.81, a = M_PI / 4;
   const auto params = rampParams({{"run.seed_kind", "sphere"},
                                   {"run.bed", "plane"},
@@ -311,10 +317,7 @@ TEST_CASE("liggghts: a sphere with type-A rolling resistance rolls down the ramp
 // onset (the same lag on both). The same settings, poses and instrument on both engines: the
 // readings must agree within 1 degree (issue #9) and lie near atan(mu) + lag.
 TEST_CASE("liggghts: the flat clump slips at the same tilt angle as on our engine, near atan(mu)", "[liggghts][tilt]") {
-  if (!haveLiggghts()) {
-    WARN("SKIPPED: liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin)");
-    return;
-  }
+  if (!haveLiggghts()) return;
   constexpr double cMu = 0.5, cRate = 2.0, cG = 9.81, cDeg = M_PI / 180.0;
   nlohmann::json o = {{"run.seed_kind", "sphere"},
                       {"run.bed", "plane"},
@@ -361,10 +364,7 @@ TEST_CASE("liggghts: the flat clump slips at the same tilt angle as on our engin
 }
 
 TEST_CASE("liggghts: a small piling case on a frozen bed runs end to end, the bed does not move", "[liggghts][piling]") {
-  if (!haveLiggghts()) {
-    WARN("SKIPPED: liggghts or mpirun is not on PATH (scripts/install-deps.sh installs liggghts openmpi-bin)");
-    return;
-  }
+  if (!haveLiggghts()) return;
   // ~160 spheres of 6 mm on a one-layer frozen bed (~1700 soil spheres) of a 140 x 18 mm box.
   nlohmann::json o = rigs::test::pilingSmallCase();
   o["run.bed"] = "frozen";
