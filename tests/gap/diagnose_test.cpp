@@ -93,7 +93,16 @@ TEST_CASE("where: the curve segment with the largest gap is named", "[gap]") {
   const auto t = computeGapTable(lab, {s});
   REQUIRE(t.curves.size() == 1);
   CHECK(t.curves[0].worstSegment == "peak");
-  CHECK(t.curves[0].worstGap == Approx(std::sqrt((0.0 + 16.0 + 15.0 * 15.0 / 0.25 + 4.0) / 4.0) / 1.0).epsilon(0.5));
+  // By hand: the peak is at x = 3, the segments reach 0.15 of the span (0.9 mm) either side of
+  // it, so "peak" holds x = 3 alone, "pre-peak" x = 0, 1, 2 and "residual" x = 4, 5, 6. Each is
+  // the RMS of (y_sim - y_lab) / sd over its points, with sd = 0.5.
+  CHECK(t.curves[0].worstGap == Approx((50.5 - 42.6) / 0.5).epsilon(1e-12));
+  REQUIRE(t.curves[0].segments.size() == 3);
+  for (const auto& [name, gap] : t.curves[0].segments) {
+    if (name == "pre-peak") CHECK(gap == Approx(std::sqrt((2.0 / 0.5) * (2.0 / 0.5) / 3.0)).epsilon(1e-12));
+    else if (name == "residual") CHECK(gap == Approx(std::sqrt((1.0 / 0.5) * (1.0 / 0.5) / 3.0)).epsilon(1e-12));
+    else CHECK(name == "peak");
+  }
 }
 
 TEST_CASE("history matching: a recalibrated baseline fits; a missing effect makes the gap structural", "[gap]") {
