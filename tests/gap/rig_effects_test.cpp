@@ -159,28 +159,49 @@ TEST_CASE("air drag: the drop's impact speed and rebound apex follow the closed 
   CHECK(h2 < 0.95 * x0["H2_truth_mm"].get<double>() * 1e-3);
 }
 
-TEST_CASE("instrument: a lower camera frame rate biases H2 low, by g dt^2 / 24 on average over the frame phase", "[gap][rigs]") {
-  // The apex falls at a uniformly distributed offset tau in [-dt/2, dt/2] from the nearest frame:
-  // the camera reads H2 - g tau^2 / 2, on average g dt^2 / 24 low (at most g dt^2 / 8).
+TEST_CASE("instrument: a lower camera frame rate reads H2 low by g tau^2 / 2, tau the apex's offset from the nearest frame",
+          "[gap][rigs]") {
+  // The effect as the catalogue sets it (100 frames/s), at four frame phases a quarter frame
+  // apart. Sampling theory: the apex falls tau from the nearest frame, the camera reads
+  // H2 - g tau^2 / 2; averaged over a uniform phase that is g dt^2 / 24 low, at most g dt^2 / 8.
+  // At 100 frames/s that is 0.04 to 0.12 mm, so the camera's image scale is made fine
+  // (0.019 mm/px over 0..70 mm) for the loss to be seen above the pixel quantisation.
   const auto cat = realCatalogue();
-  auto sim = makeRigSimulator(cat, simOptions());
   const Quantity q{"drop_tower", "sphere", "", "restitution", "1"};
-  const double h1 = 0.2, fps = 100.0, dt = 1.0 / fps;
-  const double h2Fast = std::pow(mean(sim, Model{}, q), 2) * h1;  // 500 fps
-  double loss = 0.0, worst = 0.0;
+  const double g = 9.81, fps = 100.0, T = 1.0 / fps;
   const int phases = 4;
+  double predictedMean = 0.0, measuredMean = 0.0, pxMax = 0.0;
   for (int k = 0; k < phases; ++k) {
+    const double phase = (k + 0.5) * T / phases;
     Model slow;
-    slow.baseParams["drop_tower:camera.phase_s"] = (k + 0.5) * dt / phases;
+    slow.baseParams["drop_tower:camera.phase_s"] = phase;
+    slow.baseParams["drop_tower:camera.width"] = 100;
+    slow.baseParams["drop_tower:camera.height"] = 4000;
+    slow.baseParams["drop_tower:camera.view_height_m"] = 0.07;
+    slow.baseParams["drop_tower:camera.view_bottom_m"] = -0.005;
     slow.effects.push_back({"instrument", {fps, 0.001}});
-    const double l = h2Fast - std::pow(mean(sim, slow, q), 2) * h1;
-    loss += l / phases;
-    worst = std::max(worst, l);
+    const auto r = runModel(cat, slow, q);
+    REQUIRE(r.extra["camera"]["fps"].get<double>() == fps);
+    const auto& rep = r.extra["replicates"][0];
+    const double px = r.extra["camera"]["pixel_size_m"].get<double>();
+    const double tApex = rep["apex_time_truth_s"].get<double>();
+    const double tau = tApex - phase - std::round((tApex - phase) / T) * T;
+    const double predicted = g * tau * tau / 2.0;
+    const double measured = (rep["H2_truth_mm"].get<double>() - rep["H2_instrument_mm"].get<double>()) * 1e-3;
+    INFO("phase " << phase * 1e3 << " ms: apex " << tau * 1e3 << " ms from a frame, predicted loss " << predicted * 1e3
+                  << " mm, measured " << measured * 1e3 << " mm (pixel " << px * 1e3 << " mm)");
+    REQUIRE(px < 0.02e-3);
+    CHECK(std::abs(tau) <= T / 2.0 + 1e-12);
+    CHECK(std::abs(measured - predicted) <= 1.5 * px);
+    predictedMean += predicted / phases;
+    measuredMean += measured / phases;
+    pxMax = std::max(pxMax, px);
   }
-  INFO("mean loss " << loss * 1e3 << " mm, expected " << 9.81 * dt * dt / 24.0 * 1e3 << " mm");
-  CHECK(loss > 0.0);
-  CHECK(worst <= 9.81 * dt * dt / 8.0 + 0.3e-3);  // + a camera pixel (the 500 fps reading's own error)
-  CHECK(loss == Approx(9.81 * dt * dt / 24.0).margin(0.3e-3));
+  // Four phases a quarter frame apart: with u in [0, T/4) the smallest offset, the mean of tau^2 is
+  // 3 T^2 / 32 - u (T/4 - u), which lies within T^2 / 96 of the uniform T^2 / 12. So the mean
+  // loss is within g T^2 / 192 of g T^2 / 24, and the camera's mean within a pixel more.
+  CHECK(std::abs(predictedMean - g * T * T / 24.0) <= g * T * T / 192.0 + 1e-12);
+  CHECK(std::abs(measuredMean - g * T * T / 24.0) <= g * T * T / 192.0 + 1.5 * pxMax);
 }
 
 TEST_CASE("multi-contact correction brings a 9-sphere seed's rebound towards the single sphere's", "[gap][rigs]") {
@@ -338,6 +359,8 @@ TEST_CASE("an effect acts only on the rigs it declares: another rig reuses the b
   const Quantity drop = canonicalQuantity("drop_tower", "soybean");
   const double e0 = mean(sim, base, drop);
   const long runs2 = stats->runs;
-  CHECK(mean(sim, dragged, drop) != e0);
+  const double e1 = mean(sim, dragged, drop);
+  INFO("rebound reading without drag " << e0 << ", with drag " << e1);
+  CHECK((std::isnan(e1) || e1 < e0));
   CHECK(stats->runs > runs2);
 }
