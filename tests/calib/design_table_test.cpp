@@ -50,7 +50,8 @@ TEST_CASE("analyzeTable on the shear BBD: design structure and degrees of freedo
   CHECK(r->maximum.coded.cwiseAbs().maxCoeff() <= 1.0 + 1e-12);
   REQUIRE(r->target.has_value());
   // Target 42.6 is above the surface maximum, so the target optimum is the maximum.
-  if (r->maximum.predicted < 42.6) CHECK(r->target->predicted == Approx(r->maximum.predicted).epsilon(1e-9));
+  REQUIRE(r->maximum.predicted < 42.6);
+  CHECK(r->target->predicted == Approx(r->maximum.predicted).epsilon(1e-9));
 }
 
 TEST_CASE("analyzeDesignTable prints every section with numbers to 4 significant digits", "[model]") {

@@ -34,14 +34,24 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 TEST_CASE("materials: Table 6 loads with its values", "[model]") {
   const auto db = MaterialDb::loadDefault(SEEDLAB_SOURCE_DIR);
   REQUIRE(db.has_value());
-  const json j = table6();
-  for (const auto& [name, m] : j.at("materials").items()) {
-    const auto mat = db->material(name);
+  // The paper's Table 6 as printed (reference-paper.md), not the data file the loader reads.
+  struct Row {
+    const char* name;
+    double density, shearModulus, poisson;
+  };
+  const Row table[] = {{"soil", 1950.0, 2.73e6, 0.2},
+                       {"kidney_bean", 1340.0, 4.535e7, 0.4},
+                       {"red_bean", 1300.0, 1.414e7, 0.4},
+                       {"soybean", 1370.0, 1.768e7, 0.4}};
+  CHECK(table6().at("materials").size() == std::size(table));
+  for (const Row& row : table) {
+    INFO(row.name);
+    const auto mat = db->material(row.name);
     REQUIRE(mat.has_value());
-    CHECK(mat->density == m.at("density").get<double>());
-    CHECK(mat->shearModulus == m.at("shear_modulus").get<double>());
-    CHECK(mat->poisson == m.at("poisson").get<double>());
-    CHECK(mat->youngsModulus() == Approx(2.0 * mat->shearModulus * (1.0 + mat->poisson)));
+    CHECK(mat->density == Approx(row.density));
+    CHECK(mat->shearModulus == Approx(row.shearModulus));
+    CHECK(mat->poisson == Approx(row.poisson));
+    CHECK(mat->youngsModulus() == Approx(2.0 * row.shearModulus * (1.0 + row.poisson)));
   }
   const auto ss = db->interaction("soil", "soil");
   REQUIRE(ss.has_value());
@@ -51,11 +61,27 @@ TEST_CASE("materials: Table 6 loads with its values", "[model]") {
   CHECK(ss->bond->shearStiffnessPerArea == Approx(5.54e5));
   CHECK(ss->bond->criticalNormalStress == Approx(1833));
   CHECK(ss->bond->criticalShearStress == Approx(3332));
-  const auto rs = db->interaction("soil", "red_bean");  // either order
-  REQUIRE(rs.has_value());
-  CHECK(rs->staticFriction == Approx(0.65));
-  CHECK(rs->rollingFriction == Approx(0.14));
-  CHECK_FALSE(rs->bond.has_value());
+  // Table 6's restitution, static and rolling friction of every pair the paper gives.
+  struct Pair {
+    const char *a, *b;
+    double e, mu, muR;
+  };
+  const Pair pairs[] = {{"soil", "soil", 0.3, 0.5, 0.03},
+                        {"kidney_bean", "kidney_bean", 0.45, 0.48, 0.0},
+                        {"red_bean", "red_bean", 0.45, 0.48, 0.0},
+                        {"soybean", "soybean", 0.45, 0.48, 0.04},
+                        {"kidney_bean", "soil", 0.25, 0.5, 0.14},
+                        {"soil", "red_bean", 0.25, 0.65, 0.14},  // either order
+                        {"soybean", "soil", 0.25, 0.6, 0.10}};
+  for (const Pair& p : pairs) {
+    INFO(p.a << "-" << p.b);
+    const auto ip = db->interaction(p.a, p.b);
+    REQUIRE(ip.has_value());
+    CHECK(ip->restitution == Approx(p.e));
+    CHECK(ip->staticFriction == Approx(p.mu));
+    CHECK(ip->rollingFriction == Approx(p.muR).margin(1e-12));
+  }
+  CHECK_FALSE(db->interaction("soil", "red_bean")->bond.has_value());
   const std::vector<std::string> seeds{"soybean", "red_bean", "kidney_bean"};
   for (const auto& s : seeds) {
     const std::vector<std::string> present{s, "soil"};

@@ -188,13 +188,13 @@ TEST_CASE("soil particle set: sizes in 2.4-3.0 mm, volumes normally distributed 
   const auto q = size.cubeDistribution();
   REQUIRE(q.has_value());
   // size^3 of every particle in range; its mean and SD as requested (5 standard errors).
-  const double refCube = q->mean;  // templates are at size^3 = mean
+  // Each particle's size measured from its placed clump (largest axis extent times its scale).
   double s1 = 0.0, s2 = 0.0;
   int outOfRange = 0;
   for (const Placement& p : r->placements) {
     const double sizeOf = axisExtents(set->templates[static_cast<std::size_t>(p.templateIndex)].clump).maxCoeff() * p.scale;
     outOfRange += sizeOf < 2.4e-3 * (1 - 1e-9) || sizeOf > 3.0e-3 * (1 + 1e-9);
-    const double cube = refCube * std::pow(p.scale, 3);
+    const double cube = sizeOf * sizeOf * sizeOf;
     s1 += cube;
     s2 += cube * cube;
   }

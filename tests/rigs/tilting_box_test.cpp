@@ -56,6 +56,8 @@ TEST_CASE("tilting box: a flat clump with mu = 0.5 on a plane slips at atan(0.5)
   CHECK(std::abs(thetaInst - expected) <= 0.7);
   CHECK(std::abs(thetaTruth - expected) <= 0.1);
   CHECK(rep["mode"] == "slid");
+  // A block slides without turning: its contact points slip as far as it moves (ratio 1).
+  CHECK(rep["slip_to_displacement_ratio"].get<double>() == Approx(1.0).epsilon(0.05));
   CHECK(std::abs(r->instrument.values[0] - cMu) <= std::tan((expected + 0.7) * cDeg) - cMu);
   // The instrument lags the truth by the time the sliding clump takes to cover 1 mm (plus at most
   // one camera frame and the inclinometer's half resolution).
@@ -101,6 +103,9 @@ TEST_CASE("tilting box: a sphere with no rolling resistance rolls at once, and i
   REQUIRE(r);
   const auto& rep = r->extra["replicates"][0];
   CHECK(rep["mode"] == "rolled");
+  // Rolling without slip: the contact point's slip distance is a vanishing share of the sphere's
+  // displacement (exactly 0 for ideal rolling; a sliding block would read about 1).
+  CHECK(rep["slip_to_displacement_ratio"].get<double>() < 0.01);
   const double thetaInst = rep["theta_instrument_deg"].get<double>();
   // Rolling from theta = 0: s = 5/7 g theta' t^3 / 6 reaches the threshold at
   const double tRoll = std::cbrt(42.0 * cThreshold / (5.0 * cG * rate * cDeg));
