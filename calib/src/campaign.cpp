@@ -56,21 +56,21 @@ std::expected<Design, std::string> campaignDesign(const CampaignPlan& plan) {
   std::vector<Factor> factors;
   for (const auto& f : plan.factors) factors.push_back({f.name.empty() ? shortName(f.key) : f.name, f.low, f.high});
   const std::string& d = plan.design;
-  if (factors.empty()) return std::unexpected("plan: at least one [[factor]] is needed");
+  if (factors.empty()) return std::unexpected(fmt::format("{}: at least one [[factor]] is needed", plan.source));
   if (d == "full_factorial") return fullFactorial2(factors, plan.centrePoints);
   if (d == "fractional") return fractionalFactorial(factors, plan.generators, plan.centrePoints);
   if (d == "plackett_burman") return plackettBurman(factors, plan.plackettBurmanRuns, plan.centrePoints);
   if (d == "box_behnken") return boxBehnken(factors, plan.centrePoints);
   if (d == "central_composite") return centralComposite(factors, CcdOptions{.alphaKind = CcdAlpha::Rotatable, .alpha = 1.0, .centrePoints = plan.centrePoints});
   if (d == "sweep") {
-    if (plan.factors.size() != 1) return std::unexpected("plan: design 'sweep' takes exactly one factor");
+    if (plan.factors.size() != 1) return std::unexpected(fmt::format("{}: design 'sweep' takes exactly one factor", plan.source));
     return singleFactorSweep(factors[0].name, plan.factors[0].levels, 1);
   }
   if (d == "path") {
     Eigen::MatrixXd nat(static_cast<Eigen::Index>(plan.pathPoints.size()), static_cast<Eigen::Index>(factors.size()));
     for (std::size_t i = 0; i < plan.pathPoints.size(); ++i) {
       if (plan.pathPoints[i].size() != factors.size())
-        return std::unexpected(fmt::format("plan: path point {} has {} values for {} factors", i + 1,
+        return std::unexpected(fmt::format("{}: path point {} has {} values for {} factors", plan.source, i + 1,
                                            plan.pathPoints[i].size(), factors.size()));
       for (std::size_t j = 0; j < factors.size(); ++j)
         nat(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = plan.pathPoints[i][j];
@@ -78,14 +78,18 @@ std::expected<Design, std::string> campaignDesign(const CampaignPlan& plan) {
     return designFromNatural("path of steepest ascent (given)", factors, nat);
   }
   return std::unexpected(fmt::format(
-      "plan: design '{}' is not one of full_factorial, fractional, plackett_burman, box_behnken, central_composite, "
+      "{}: design '{}' is not one of full_factorial, fractional, plackett_burman, box_behnken, central_composite, "
       "sweep, path",
-      d));
+      plan.source, d));
 }
 
 std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan, const CampaignOptions& opt) {
   const rigs::RigInfo* info = rigs::findRig(plan.rig);
-  if (!info) return std::unexpected(fmt::format("plan: unknown rig '{}'", plan.rig));
+  if (!info) {
+    std::string names;
+    for (const auto& r : rigs::rigRegistry()) names += (names.empty() ? "" : ", ") + r.name;
+    return std::unexpected(fmt::format("{}: key 'rig': unknown rig '{}' (one of: {})", plan.source, plan.rig, names));
+  }
   auto design = campaignDesign(plan);
   if (!design) return std::unexpected(design.error());
   const auto schema = info->make()->schema();
@@ -112,7 +116,7 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
           static_cast<long long>(plan.seed) + (plan.seedPerPoint ? static_cast<long long>(i) * plan.replicates : 0) + r;
       if (!values.contains("run.threads")) values["run.threads"] = 1;
       if (!values.contains("video.enabled")) values["video.enabled"] = false;
-      auto params = rigs::resolveParams(schema, values, fmt::format("plan '{}', design point {}", plan.name, i + 1));
+      auto params = rigs::resolveParams(schema, values, fmt::format("{} (plan '{}'), design point {}", plan.source, plan.name, i + 1));
       if (!params) return std::unexpected(params.error());
       if (params->has("data.materials") && params->text("data.materials").empty())
         params->set("data.materials", (opt.dataDir / "paper" / "materials.json").string());
@@ -306,6 +310,7 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
 
 std::expected<CampaignPlan, std::string> planFromJson(const nlohmann::json& doc, const std::string& source) {
   CampaignPlan p;
+  p.source = source;
   auto fail = [&](const std::string& m) { return std::unexpected(fmt::format("{}: {}", source, m)); };
   static const std::vector<std::string> known = {"name", "rig", "response", "design", "centre_points",
                                                  "plackett_burman_runs", "generators", "replicates", "jobs", "model",
@@ -349,9 +354,21 @@ std::expected<CampaignPlan, std::string> planFromJson(const nlohmann::json& doc,
   }
   if (doc.contains("target")) p.target = doc["target"].get<double>();
   if (doc.contains("lab_mean")) p.labMean = doc["lab_mean"].get<double>();
-  if (doc.contains("lab_band")) p.labBand = doc["lab_band"].get<double>();
-  if (doc.contains("generators"))
-    for (const auto& g : doc["generators"]) p.generators.push_back(g.get<std::string>());
+  if (doc.contains("lab_band")) {
+    p.labBand = doc["lab_band"].get<double>();
+    if (!(p.labBand >= 0.0) || !std::isfinite(p.labBand))
+      return fail(fmt::format("key 'lab_band' = {} must be a finite number >= 0 (the lab band's half width)", doc["lab_band"].dump()));
+    if (!doc.contains("lab_mean")) return fail("key 'lab_band' needs 'lab_mean' (the lab value the band is around)");
+  }
+  if (doc.contains("generators")) {
+    if (!doc["generators"].is_array())
+      return fail("key 'generators' must be a list of strings (the fractional factorial's generators, e.g. [\"E = ABC\"])");
+    for (const auto& g : doc["generators"]) {
+      if (!g.is_string())
+        return fail(fmt::format("key 'generators': {} is not a string (e.g. \"E = ABC\")", g.dump()));
+      p.generators.push_back(g.get<std::string>());
+    }
+  }
   if (!doc.contains("factor") || !doc["factor"].is_array() || doc["factor"].empty())
     return fail("at least one [[factor]] table is required (key, low, high or levels)");
   int idx = 0;
@@ -366,8 +383,11 @@ std::expected<CampaignPlan, std::string> planFromJson(const nlohmann::json& doc,
         return fail(fmt::format("factor {} ('{}'): unknown key '{}' (allowed: key, name, levels, low, high; in TOML a key "
                                 "written after a [[factor]] table belongs to that table: move top-level keys above it)",
                                 idx, cf.key, it.key()));
+    if (f.contains("name") && !f["name"].is_string())
+      return fail(fmt::format("factor {} ('{}'): key 'name' must be a string", idx, cf.key));
     cf.name = f.value("name", shortName(cf.key));
     if (f.contains("levels")) {
+      if (!f["levels"].is_array()) return fail(fmt::format("factor {} ('{}'): levels must be a list of numbers", idx, cf.key));
       for (const auto& v : f["levels"]) {
         if (!v.is_number()) return fail(fmt::format("factor {} ('{}'): levels must be numbers", idx, cf.key));
         cf.levels.push_back(v.get<double>());
@@ -384,12 +404,24 @@ std::expected<CampaignPlan, std::string> planFromJson(const nlohmann::json& doc,
     }
     p.factors.push_back(cf);
   }
-  if (doc.contains("path"))
-    for (const auto& row : doc["path"]) {
+  if (doc.contains("path")) {
+    if (!doc["path"].is_array()) return fail("key 'path' must be a list of points, each a list of numbers (one per factor)");
+    int row = 0;
+    for (const auto& pt : doc["path"]) {
+      ++row;
+      if (!pt.is_array() || pt.size() != p.factors.size())
+        return fail(fmt::format("key 'path', point {}: {} must be a list of {} numbers (one per factor, natural units)", row,
+                                pt.dump(), p.factors.size()));
       std::vector<double> v;
-      for (const auto& x : row) v.push_back(x.get<double>());
+      for (const auto& x : pt) {
+        if (!x.is_number()) return fail(fmt::format("key 'path', point {}: {} is not a number", row, x.dump()));
+        v.push_back(x.get<double>());
+      }
       p.pathPoints.push_back(v);
     }
+  }
+  if (doc.contains("set") && !doc["set"].is_object())
+    return fail("key 'set' must be a table of rig parameters (key = value)");
   if (p.design == "path" && p.pathPoints.empty())
     return fail("design = 'path' needs a top-level 'path' list of points (one value per factor, natural units)");
   if (doc.contains("set")) p.fixed = doc["set"];

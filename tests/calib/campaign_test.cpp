@@ -106,3 +106,36 @@ TEST_CASE("seed_per_point gives every design run its own random seed; the defaul
   REQUIRE_FALSE(parsed);
   CHECK(parsed.error().find("seed_per_point") != std::string::npos);
 }
+
+TEST_CASE("campaign plan: values of the wrong type or range are refused, naming the file and the key", "[calib]") {
+  using nlohmann::json;
+  const json factor = json::array({{{"key", "interaction.sphere-plate.restitution"}, {"low", 0.2}, {"high", 0.6}}});
+  auto refused = [&](json doc, const std::string& key) {
+    doc["name"] = "x";
+    doc["rig"] = "sphere_drop";
+    if (!doc.contains("factor")) doc["factor"] = factor;
+    const auto p = calib::planFromJson(doc, "bad_plan.toml");
+    INFO(doc.dump());
+    REQUIRE_FALSE(p);
+    INFO(p.error());
+    CHECK(p.error().find("bad_plan.toml") != std::string::npos);
+    CHECK(p.error().find(key) != std::string::npos);
+  };
+  refused({{"design", "path"}, {"path", json::array({json::array({"a"})})}}, "path");
+  refused({{"design", "path"}, {"path", json::array({json::array({0.1, 0.2})})}}, "path");  // 2 values, 1 factor
+  refused({{"design", "path"}, {"path", 3}}, "path");
+  refused({{"design", "fractional"}, {"generators", json::array({3})}}, "generators");
+  refused({{"design", "fractional"}, {"generators", "E=ABC"}}, "generators");
+  refused({{"lab_mean", 0.3}, {"lab_band", -1.0}}, "lab_band");
+  refused({{"lab_band", 0.1}}, "lab_band");  // a band without a lab value
+  refused({{"set", json::array({1, 2})}}, "set");
+  refused({{"factor", json::array({{{"key", "drop.height_m"}, {"name", 5}, {"low", 0.1}, {"high", 0.2}}})}}, "name");
+  refused({{"factor", json::array({{{"key", "drop.height_m"}, {"levels", 0.1}}})}}, "levels");
+  // Errors found when the plan is run name the file too.
+  auto plan = calib::planFromJson({{"name", "x"}, {"rig", "no_such_rig"}, {"factor", factor}}, "bad_plan.toml");
+  REQUIRE(plan);
+  const auto r = calib::runCampaign(*plan, calib::CampaignOptions{});
+  REQUIRE_FALSE(r);
+  CHECK(r.error().find("bad_plan.toml") != std::string::npos);
+  CHECK(r.error().find("sphere_drop") != std::string::npos);  // the rigs it could be
+}

@@ -54,6 +54,7 @@ struct CampaignPlan {
   bool seedPerPoint = false;
   std::optional<double> labMean;       ///< sweep: the lab value to match
   double labBand = 0.0;                ///< sweep: half-width of the lab band
+  std::string source = "plan";         ///< the file the plan was read from (named in its errors)
 };
 
 struct CampaignOptions {
