@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -52,6 +53,12 @@ int runApp(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const std::exception& e) {
+    // An input the command's own checks missed: a clear message and a failure code, not
+    // std::terminate. Finished runs are already in the store; the one in progress reads as
+    // interrupted.
+    std::fprintf(stderr, "seedlab: error: %s\n", e.what());
+    return 1;
   }
   if (app.get_subcommands().empty()) {
     std::cout << app.help();

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,11 +46,11 @@ struct RunOptions {
   std::vector<std::string> sets;
   std::string out;
   std::string seedKind;
-  long long reps = 0;
+  std::optional<long long> reps;  ///< unset: the config's value
   std::string preset;
   std::string bed;
-  long long randomSeed = -1;
-  long long threads = -1;
+  std::optional<long long> randomSeed;
+  std::optional<long long> threads;
   bool video = false, noVideo = false;
   std::string store;
   std::string engine = "seedlab";          // seedlab (ours) or liggghts
@@ -84,11 +85,11 @@ int runCommand(const RunOptions& o) {
 
   nlohmann::json shortcuts = nlohmann::json::object();
   if (!o.seedKind.empty()) shortcuts["run.seed_kind"] = o.seedKind;
-  if (o.reps > 0) shortcuts["run.reps"] = o.reps;
+  if (o.reps) shortcuts["run.reps"] = *o.reps;  // checked against the schema's range below
   if (!o.preset.empty()) shortcuts["run.preset"] = o.preset;
   if (!o.bed.empty()) shortcuts["run.bed"] = o.bed;
-  if (o.randomSeed >= 0) shortcuts["run.random_seed"] = o.randomSeed;
-  if (o.threads >= 0) shortcuts["run.threads"] = o.threads;
+  if (o.randomSeed) shortcuts["run.random_seed"] = *o.randomSeed;
+  if (o.threads) shortcuts["run.threads"] = *o.threads;
   if (o.video) shortcuts["video.enabled"] = true;
   if (o.noVideo) shortcuts["video.enabled"] = false;
 

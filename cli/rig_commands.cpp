@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -80,7 +81,8 @@ std::expected<std::vector<double>, std::string> parseValues(const std::vector<st
 struct SweepOptions {
   std::string rig, param, config, seedKind, preset, bed, out, store, labFile;
   std::vector<std::string> values, sets;
-  long long reps = 0, jobs = 2, randomSeed = -1;
+  long long jobs = 2;
+  std::optional<long long> reps, randomSeed;  ///< unset: the config's value
   double band = 0.10;
   bool video = false;
 };
@@ -136,10 +138,10 @@ int sweepCommand(const SweepOptions& o) {
   auto schema = info->make()->schema();
   nlohmann::json shortcuts = nlohmann::json::object();
   if (!o.seedKind.empty()) shortcuts["run.seed_kind"] = o.seedKind;
-  if (o.reps > 0) shortcuts["run.reps"] = o.reps;
+  if (o.reps) shortcuts["run.reps"] = *o.reps;  // checked against the schema's range below
   if (!o.preset.empty()) shortcuts["run.preset"] = o.preset;
   if (!o.bed.empty()) shortcuts["run.bed"] = o.bed;
-  if (o.randomSeed >= 0) shortcuts["run.random_seed"] = o.randomSeed;
+  if (o.randomSeed) shortcuts["run.random_seed"] = *o.randomSeed;
   shortcuts["video.enabled"] = o.video;
   auto params = loadConfig(schema, o.config, o.sets, shortcuts);
   if (!params) return fail(cExitUsage, params.error());
