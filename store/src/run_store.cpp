@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -174,8 +175,20 @@ std::expected<RunStore, std::string> RunStore::open(const std::string& path) {
   if (sqlite3_open_v2(path.c_str(), &impl->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK)
     return std::unexpected(sqliteError(impl->db, fmt::format("cannot open '{}'", path)));
   sqlite3_busy_timeout(impl->db, cBusyTimeoutMs);
-  if (auto r = impl->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"); !r) return std::unexpected(r.error());
-  if (auto r = impl->exec(cSchema); !r) return std::unexpected(r.error() + " (in '" + path + "')");
+  // Connections that open a new database at the same moment (a sweep's or a campaign's workers)
+  // race to switch it to WAL and create the tables. SQLite answers one of them SQLITE_BUSY at
+  // once, without its busy handler, where waiting could deadlock; that connection holds no lock
+  // then, so it tries again, for at most the busy timeout.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(cBusyTimeoutMs);
+  for (;;) {
+    auto r = impl->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+    if (r) r = impl->exec(cSchema);
+    if (r) break;
+    const int code = sqlite3_errcode(impl->db) & 0xff;
+    if ((code != SQLITE_BUSY && code != SQLITE_LOCKED) || std::chrono::steady_clock::now() > deadline)
+      return std::unexpected(r.error() + " (in '" + path + "')");
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   return RunStore(std::move(impl), path);
 }
 

@@ -6,6 +6,11 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include "store/atomic_file.hpp"
 #include "store/run_store.hpp"
@@ -166,4 +171,37 @@ TEST_CASE("atomic file write replaces the whole file", "[store]") {
   for (auto& e : fs::directory_iterator(dir)) leftovers += e.path().filename() != "a.json";
   CHECK(leftovers == 0);
   CHECK_FALSE(writeFileAtomic(dir / "no-such-folder" / "x", "y"));
+}
+
+TEST_CASE("threads that open a new store at the same moment all get it", "[store]") {
+  // A sweep's or a campaign's workers each open their own handle; on a new database they race
+  // to switch it to WAL and create the tables (SQLite answers one of them SQLITE_BUSY at once).
+  for (int round = 0; round < 10; ++round) {
+    auto path = tempDb(fmt::format("race_{}.sqlite", round));
+    constexpr int cThreads = 4;
+    std::vector<std::string> errors(cThreads);
+    std::vector<std::int64_t> ids(cThreads, 0);
+    {
+      std::vector<std::jthread> pool;
+      for (int t = 0; t < cThreads; ++t)
+        pool.emplace_back([&, t] {
+          auto st = dem::store::RunStore::open(path.string());
+          if (!st) {
+            errors[static_cast<std::size_t>(t)] = st.error();
+            return;
+          }
+          auto id = st->begin({.rig = "sphere_drop", .params = nlohmann::json::object(), .seed = 1, .codeVersion = "test", .outDir = "", .campaign = "", .pointKey = ""});
+          if (id) ids[static_cast<std::size_t>(t)] = *id;
+          else errors[static_cast<std::size_t>(t)] = id.error();
+        });
+    }
+    for (int t = 0; t < cThreads; ++t) {
+      INFO("round " << round << ", thread " << t << ": " << errors[static_cast<std::size_t>(t)]);
+      CHECK(errors[static_cast<std::size_t>(t)].empty());
+      CHECK(ids[static_cast<std::size_t>(t)] > 0);
+    }
+    auto st = dem::store::RunStore::open(path.string());
+    REQUIRE(st);
+    CHECK(st->list()->size() == static_cast<std::size_t>(cThreads));
+  }
 }
