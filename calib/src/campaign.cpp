@@ -131,16 +131,25 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
   CampaignResult result;
   result.design = *design;
   std::vector<std::size_t> todo;
+  int otherVersion = 0;  // points done only by another build: run again
+  std::string otherVersionName;
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     auto done = store->list({.rig = plan.rig, .status = store::RunStatus::Done, .campaign = plan.name,
-                             .pointKey = jobs[k].point.pointKey, .limit = 1});
+                             .pointKey = jobs[k].point.pointKey});
     if (!done) return std::unexpected(done.error());
-    if (!done->empty()) {
+    // A finished run is reused only if this build made it: the point key holds the settings, not
+    // the code, and an engine change moves the numbers.
+    auto same = std::find_if(done->begin(), done->end(), [&](const store::RunRecord& r) { return r.codeVersion == opt.codeVersion; });
+    if (same != done->end()) {
       jobs[k].point.reused = true;
-      jobs[k].point.runId = done->front().id;
-      jobs[k].point.response = responseOf(done->front().measured, plan.response);
+      jobs[k].point.runId = same->id;
+      jobs[k].point.response = responseOf(same->measured, plan.response);
       ++result.reused;
     } else {
+      if (!done->empty()) {
+        ++otherVersion;
+        otherVersionName = done->front().codeVersion;
+      }
       todo.push_back(k);
     }
   }
@@ -149,6 +158,9 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
   rigs::Progress& progress = opt.progress ? *opt.progress : silent;
   progress.note(fmt::format("[campaign {}] {} runs: {} already done, {} to run ({})", plan.name, jobs.size(),
                             result.reused, todo.size(), design->kind));
+  if (otherVersion > 0)
+    progress.note(fmt::format("[campaign {}] {} of them were done by another build ({}), not this one ({}): they run again",
+                              plan.name, otherVersion, otherVersionName, opt.codeVersion));
   const auto t0 = std::chrono::steady_clock::now();
   int workers = plan.jobs > 0 ? plan.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   workers = std::max(1, std::min<int>(workers, static_cast<int>(todo.size())));
@@ -170,7 +182,10 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
       Job& job = jobs[todo[n]];
       rigs::RunRequest req{.rigName = plan.rig,
                            .params = job.params,
-                           .outDir = opt.outDir / "runs" / job.point.pointKey.substr(0, 8),
+                           // The full key: a folder holds the run of these exact settings, so a
+                           // run redone there (its store record lost) is the same run.
+                           .outDir = opt.outDir / "runs" / job.point.pointKey,
+                           .replace = true,
                            .dataDir = opt.dataDir,
                            .store = &*own,
                            .campaign = plan.name,
@@ -194,8 +209,9 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
       int f = ++finished;
       double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       double eta = wall / f * static_cast<double>(todo.size() - static_cast<std::size_t>(f));
+      // "done" counts the finished runs only (reused, ran); a failed or interrupted one is named.
       progress.note(fmt::format("[campaign {}] {}/{} runs done, point {} rep {}: {}  ({:.0f} s, ETA {:.0f} s)", plan.name,
-                                f + result.reused, jobs.size(), job.point.index + 1, job.point.replicate + 1,
+                                result.ran + result.reused, jobs.size(), job.point.index + 1, job.point.replicate + 1,
                                 job.point.response ? fmt::format("{:.4g}", *job.point.response)
                                                    : (job.point.error.empty() ? "interrupted" : "failed: " + job.point.error),
                                 wall, eta));

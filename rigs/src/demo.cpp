@@ -247,6 +247,7 @@ std::expected<DemoOutcome, std::string> runDemo(const DemoRequest& req) {
   RunRequest rr{.rigName = req.rigName,
                 .params = *params,
                 .outDir = req.outDir / "run",
+                .replace = true,  // a demo's folder is remade on every showing (demo.mp4 too)
                 .dataDir = req.dataDir,
                 .store = req.store,
                 .campaign = "demo",

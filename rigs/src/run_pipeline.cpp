@@ -38,6 +38,14 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
     return out;
   }
   std::error_code ec;
+  // A finished run is never overwritten by accident: its files and its store record would no
+  // longer agree.
+  if (!req.replace && fs::exists(req.outDir / "result.json", ec)) {
+    out.message = fmt::format("output folder '{}' already holds a finished run (result.json): choose another folder, or "
+                              "replace that run on purpose (seedlab run --force)",
+                              req.outDir.string());
+    return out;
+  }
   fs::create_directories(req.outDir, ec);
   if (ec) {
     out.message = fmt::format("cannot create output folder '{}': {}", req.outDir.string(), ec.message());

@@ -69,6 +69,11 @@ nlohmann::json readJson(const fs::path& p) {
   return nlohmann::json::parse(in);
 }
 
+std::string readText(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 /// Waits until the store holds a 'running' record (the run has started its loop).
 bool waitForRunning(const fs::path& db) {
   for (int i = 0; i < 300; ++i) {
@@ -155,6 +160,20 @@ TEST_CASE("a run writes config, result, PNG and MP4 and records itself", "[cli][
   REQUIRE(runs->size() == 1);
   CHECK(runs->front().status == dem::store::RunStatus::Done);
   CHECK(runs->front().measured["quantity"] == "restitution");
+
+  // The folder now holds a finished run: another run into it is refused before anything is
+  // written or recorded, unless --force says to replace it.
+  const std::string before = readText(dir / "result.json");
+  auto again = runSeedlab("run sphere_drop --no-video --set drop.restitution=0.3 --out " + dir.string() + " --store " + db);
+  INFO(again.text);
+  CHECK(again.code != 0);
+  CHECK_THAT(again.text, Catch::Contains("already holds a finished run") && Catch::Contains("--force"));
+  CHECK(readText(dir / "result.json") == before);
+  CHECK(store->list()->size() == 1);
+  auto forced = runSeedlab("run sphere_drop --no-video --force --set drop.restitution=0.3 --out " + dir.string() + " --store " + db);
+  INFO(forced.text);
+  CHECK(forced.code == 0);
+  CHECK(readJson(dir / "result.json")["params"]["drop.restitution"] == 0.3);
 }
 
 TEST_CASE("SIGINT and SIGKILL never leave a run marked done; the next run works", "[cli][slow]") {

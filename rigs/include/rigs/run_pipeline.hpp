@@ -24,7 +24,8 @@ namespace dem::rigs {
 struct RunRequest {
   std::string rigName;                       ///< registry name
   ParamSet params;                           ///< resolved against the rig's schema
-  std::filesystem::path outDir;              ///< created if missing
+  std::filesystem::path outDir;              ///< created if missing; one that holds a finished run (result.json) is refused unless `replace`
+  bool replace = false;                      ///< replace the finished run in outDir (its files are overwritten; its store record stays)
   std::filesystem::path dataDir;
   store::RunStore* store = nullptr;          ///< null = not recorded
   std::string campaign, pointKey;            ///< campaign bookkeeping (empty for a lone run)
