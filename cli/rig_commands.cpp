@@ -25,6 +25,7 @@
 #include "rigs/demo.hpp"
 #include "rigs/rig.hpp"
 #include "rigs/sweep.hpp"
+#include "store/atomic_file.hpp"
 #include "store/run_store.hpp"
 
 namespace dem::cli {
@@ -88,7 +89,8 @@ struct SweepOptions {
 };
 
 std::string markdownSummary(const rigs::SweepResult& s, const std::optional<rigs::LabReference>& lab,
-                            const std::optional<calib::SweepMatch>& match, const std::string& seedKind, double band) {
+                            const std::optional<calib::SweepMatch>& match, const std::string& seedKind, double band,
+                            const fs::path& labFile) {
   std::string md = fmt::format("# Sweep of {} over {}\n\n", s.rig, s.key);
   md += fmt::format("Seed: {}. {} points, {} done, {:.1f} s wall-clock.\n\n", seedKind, s.points.size(), s.doneCount(),
                     s.wallSeconds);
@@ -106,7 +108,7 @@ std::string markdownSummary(const rigs::SweepResult& s, const std::optional<rigs
   }
   md += "\n";
   if (!lab) {
-    md += "No lab value for this rig and seed in lab_measurements.json: no matching.\n";
+    md += fmt::format("No lab value for this rig and seed in {}: no matching.\n", labFile.string());
     return md;
   }
   md += fmt::format("Lab: {} = {:.4g} {} ({}); band +/- {:.0f} % of the lab mean = +/- {:.3g} (the paper states no SD; "
@@ -153,6 +155,14 @@ int sweepCommand(const SweepOptions& o) {
     if (!st) return fail(cExitFailed, st.error());
     (void)st->reapDead();
   }
+  // The lab file is read after the runs: check now that it is there and is JSON.
+  fs::path labFile = o.labFile.empty() ? dataDir() / "paper" / "lab_measurements.json" : fs::path(o.labFile);
+  {
+    std::ifstream in(labFile);
+    if (!in) return fail(cExitUsage, fmt::format("--lab {}: cannot open the file", labFile.string()));
+    if (nlohmann::json::parse(in, nullptr, false).is_discarded())
+      return fail(cExitUsage, fmt::format("--lab {}: not valid JSON", labFile.string()));
+  }
   const std::string stamp = store::utcNow();
   fs::path outDir = o.out.empty() ? fs::path("runs") / fmt::format("sweep-{}-{}", o.rig, stamp) : fs::path(o.out);
   rigs::Progress progress(stderr, false);
@@ -178,7 +188,6 @@ int sweepCommand(const SweepOptions& o) {
   }
 
   const std::string seedKind = params->has("run.seed_kind") ? params->text("run.seed_kind") : "";
-  fs::path labFile = o.labFile.empty() ? dataDir() / "paper" / "lab_measurements.json" : fs::path(o.labFile);
   auto lab = rigs::labReference(labFile, o.rig, seedKind, sweep->unit, o.band);
   std::optional<calib::SweepMatch> match;
   if (lab && sweep->doneCount() > 0) {
@@ -188,24 +197,19 @@ int sweepCommand(const SweepOptions& o) {
     auto m = calib::matchSweep(levels, {lab->mean, lab->band});
     if (m) match = std::move(*m);
   }
-  {
-    std::ofstream csv(outDir / "sweep.csv");
-    csv << rigs::sweepCsv(*sweep);
-  }
+  if (auto ok = store::writeFileAtomic(outDir / "sweep.csv", rigs::sweepCsv(*sweep)); !ok) return fail(cExitFailed, ok.error());
   if (sweep->doneCount() > 0) {
     auto plot = rigs::sweepPlot(*sweep, lab);
     if (auto ok = plot.savePng(outDir / "sweep.png"); !ok) return fail(cExitFailed, "sweep.png: " + ok.error());
     if (auto ok = plot.saveSvg(outDir / "sweep.svg"); !ok) return fail(cExitFailed, "sweep.svg: " + ok.error());
   }
-  {
-    std::ofstream md(outDir / "sweep.md");
-    md << markdownSummary(*sweep, lab, match, seedKind, o.band);
-  }
+  if (auto ok = store::writeFileAtomic(outDir / "sweep.md", markdownSummary(*sweep, lab, match, seedKind, o.band, labFile)); !ok)
+    return fail(cExitFailed, ok.error());
   for (const auto& p : sweep->points) {
     if (p.result)
-      std::printf("%s = %g: %s = %.4g +/- %.2g (truth %.4g), run %lld\n", o.param.c_str(), p.value,
+      std::printf("%s = %g: %s = %.4g +/- %.2g (truth %.4g), %s\n", o.param.c_str(), p.value,
                   p.result->quantity.c_str(), p.result->instrument.mean(), p.result->instrument.sd(), p.result->truth.mean(),
-                  static_cast<long long>(p.runId));
+                  p.reused ? "reused from an earlier sweep into this folder" : fmt::format("run {}", p.runId).c_str());
     else
       std::printf("%s = %g: %s: %s\n", o.param.c_str(), p.value, store::toString(p.status), p.message.c_str());
   }

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <fmt/format.h>
+
 namespace dem::rigs {
 
 double Series::mean() const {
@@ -39,6 +41,34 @@ nlohmann::json RigResult::toJson(const ParamSet& params) const {
   j["extra"] = extra;
   j["files"] = files;
   return j;
+}
+
+std::expected<RigResult, std::string> RigResult::fromJson(const nlohmann::json& j) {
+  if (!j.is_object()) return std::unexpected("result: not a JSON object");
+  for (const char* k : {"rig", "quantity", "unit"})
+    if (!j.contains(k) || !j[k].is_string()) return std::unexpected(fmt::format("result: key '{}' (a string) is missing", k));
+  RigResult r;
+  r.rig = j["rig"].get<std::string>();
+  r.quantity = j["quantity"].get<std::string>();
+  r.unit = j["unit"].get<std::string>();
+  auto series = [&](const char* k, Series& out) -> std::expected<void, std::string> {
+    if (!j.contains(k) || !j[k].is_object() || !j[k].contains("values") || !j[k]["values"].is_array())
+      return std::unexpected(fmt::format("result: key '{}.values' (a list) is missing", k));
+    for (const auto& v : j[k]["values"]) {
+      if (!v.is_null() && !v.is_number()) return std::unexpected(fmt::format("result: '{}.values' holds {}, not a number", k, v.dump()));
+      out.values.push_back(v.is_null() ? std::nan("") : v.get<double>());
+    }
+    return {};
+  };
+  if (auto ok = series("instrument", r.instrument); !ok) return std::unexpected(ok.error());
+  if (auto ok = series("truth", r.truth); !ok) return std::unexpected(ok.error());
+  r.preset = j.value("preset", std::string());
+  r.engine = j.value("engine", std::string("seedlab"));
+  if (j.contains("extra")) r.extra = j["extra"];
+  if (j.contains("files") && j["files"].is_array())
+    for (const auto& f : j["files"])
+      if (f.is_string()) r.files.push_back(f.get<std::string>());
+  return r;
 }
 
 ParamSchema commonSchema() {

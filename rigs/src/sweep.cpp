@@ -22,6 +22,22 @@ std::size_t SweepResult::doneCount() const {
   return n;
 }
 
+namespace {
+
+/// The run already in `dir`: nullopt if there is none (no result.json), a null result if its
+/// settings are not `params`, else the result read back.
+std::optional<std::optional<RigResult>> finishedRun(const fs::path& dir, const ParamSet& params) {
+  std::ifstream in(dir / "result.json");
+  if (!in) return std::nullopt;
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("params") || j["params"] != params.json()) return std::optional<RigResult>{};
+  auto r = RigResult::fromJson(j);
+  if (!r) return std::optional<RigResult>{};
+  return std::optional<RigResult>{std::move(*r)};
+}
+
+}  // namespace
+
 std::expected<SweepResult, std::string> runSweep(const SweepRequest& req) {
   const RigInfo* info = findRig(req.rigName);
   if (!info) return std::unexpected(fmt::format("unknown rig '{}'", req.rigName));
@@ -55,9 +71,24 @@ std::expected<SweepResult, std::string> runSweep(const SweepRequest& req) {
     ps.set("run.threads", 1);
     params.push_back(std::move(ps));
     SweepPoint pt;
+    pt.status = store::RunStatus::Interrupted;
+    pt.message = "not run: the sweep stopped before this point";
     pt.value = v;
     pt.dir = req.outDir / fmt::format("point-{:02d}", i);
     out.points.push_back(std::move(pt));
+  }
+  // A point finished by an earlier sweep into this folder, with these very settings, is reused
+  // (the same settings and seed give the same bits). A folder that holds a run with other
+  // settings stops the sweep before anything is written: that run is left as it is.
+  std::vector<std::optional<RigResult>> reuse(out.points.size());
+  for (std::size_t i = 0; i < out.points.size(); ++i) {
+    auto done = finishedRun(out.points[i].dir, params[i]);
+    if (!done) continue;
+    if (!*done)
+      return std::unexpected(fmt::format("--out {}: {} holds a finished run with other settings (left as it is): give the "
+                                         "sweep another --out",
+                                         req.outDir.string(), out.points[i].dir.string()));
+    reuse[i] = std::move(*done);
   }
   std::error_code ec;
   fs::create_directories(req.outDir, ec);
@@ -87,6 +118,17 @@ std::expected<SweepResult, std::string> runSweep(const SweepRequest& req) {
         i = next++;
       }
       auto& pt = out.points[i];
+      if (reuse[i]) {
+        pt.status = store::RunStatus::Done;
+        pt.result = std::move(reuse[i]);
+        pt.reused = true;
+        pt.message = "reused: finished by an earlier sweep into this folder";
+        std::lock_guard lock(mutex);
+        ++finished;
+        if (req.progress)
+          req.progress->note(fmt::format("sweep {}/{}: {} = {:g}: {}", finished, out.points.size(), req.key, pt.value, pt.message));
+        continue;
+      }
       RunRequest rr{.rigName = req.rigName,
                     .params = params[i],
                     .outDir = pt.dir,

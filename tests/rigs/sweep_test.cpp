@@ -3,6 +3,8 @@
 // under the sweep's campaign, and the plot is written.
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -31,6 +33,7 @@ TEST_CASE("sweep of sphere_drop over drop.restitution is monotone and plotted", 
   req.jobs = 2;
   std::filesystem::create_directories(dir);
   auto s = runSweep(req);
+  INFO((s ? std::string() : s.error()));
   REQUIRE(s);
   REQUIRE(s->doneCount() == 3);
   for (std::size_t i = 0; i < 3; ++i) {
@@ -51,6 +54,77 @@ TEST_CASE("sweep of sphere_drop over drop.restitution is monotone and plotted", 
   CHECK(std::filesystem::file_size(dir / "sweep.png") > 1000);
   auto csv = sweepCsv(*s);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 4);
+
+  SECTION("a sweep into the same folder reuses the points it finished, with the same numbers") {
+    req.values = {0.3, 0.5, 0.7, 0.9};
+    auto again = runSweep(req);
+    REQUIRE(again);
+    REQUIRE(again->doneCount() == 4);
+    for (std::size_t i = 0; i < 3; ++i) {
+      CHECK(again->points[i].reused);
+      CHECK(again->points[i].result->instrument.values == s->points[i].result->instrument.values);
+      CHECK(again->points[i].result->truth.values == s->points[i].result->truth.values);
+    }
+    CHECK_FALSE(again->points[3].reused);
+    auto all = st->list({.rig = "sphere_drop", .status = std::nullopt, .campaign = "sweep-test", .pointKey = {}, .limit = 100});
+    REQUIRE(all);
+    CHECK(all->size() == 4);  // one new run
+  }
+  SECTION("a sweep with other settings into that folder is refused, and the finished run is left as it was") {
+    auto read = [&] {
+      std::ifstream in(dir / "point-00" / "result.json");
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    const std::string before = read();
+    req.values = {0.4};
+    auto other = runSweep(req);
+    REQUIRE_FALSE(other);
+    CHECK(other.error().find("point-00") != std::string::npos);
+    CHECK(read() == before);
+  }
+  SECTION("points a stopped sweep never started read as not run") {
+    std::atomic<bool> stop{true};
+    req.stop = &stop;
+    req.outDir = dir / "stopped";
+    auto stopped = runSweep(req);
+    REQUIRE(stopped);
+    CHECK(stopped->doneCount() == 0);
+    for (const auto& p : stopped->points) {
+      CHECK(p.status == store::RunStatus::Interrupted);
+      CHECK(p.message.find("not run") != std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("a rig result reads back from its result.json", "[rig][sweep]") {
+  RigResult r;
+  r.rig = "sphere_drop";
+  r.quantity = "restitution";
+  r.unit = "1";
+  r.instrument.values = {0.25, std::nan(""), 0.5};
+  r.truth.values = {0.26, 0.27, 0.49};
+  r.extra["k"] = 3;
+  r.files = {"a.png"};
+  const auto* info = findRig("sphere_drop");
+  auto params = resolveParams(info->make()->schema(), {{"video.enabled", false}}, "test");
+  REQUIRE(params);
+  // Through text, as the file holds it.
+  const auto back = RigResult::fromJson(nlohmann::json::parse(r.toJson(*params).dump(2)));
+  REQUIRE(back);
+  CHECK(back->rig == r.rig);
+  CHECK(back->quantity == r.quantity);
+  CHECK(back->unit == r.unit);
+  REQUIRE(back->instrument.values.size() == 3);
+  CHECK(back->instrument.values[0] == 0.25);
+  CHECK(std::isnan(back->instrument.values[1]));  // NaN is written as null
+  CHECK(back->truth.values == r.truth.values);
+  CHECK(back->extra == r.extra);
+  CHECK(back->files == r.files);
+  auto broken = r.toJson(*params);
+  broken.erase("truth");
+  const auto bad = RigResult::fromJson(broken);
+  REQUIRE_FALSE(bad);
+  CHECK(bad.error().find("truth") != std::string::npos);
 }
 
 TEST_CASE("sweep refuses bad requests before running anything", "[rig][sweep]") {

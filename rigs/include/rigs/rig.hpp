@@ -48,6 +48,9 @@ struct RigResult {
   /// How the number came out beyond quantity = value, one line each (the demo's result card).
   std::vector<std::string> readingNotes;
   nlohmann::json toJson(const ParamSet& params) const;
+  /// Reads back what toJson() wrote (result.json; a null value is NaN). The error names what is
+  /// missing.
+  static std::expected<RigResult, std::string> fromJson(const nlohmann::json& j);
 };
 
 /// Thrown inside a rig when RunContext::stopRequested() is seen; the caller records 'interrupted'.

@@ -41,8 +41,9 @@ struct SweepPoint {
   std::filesystem::path dir;            ///< the run's folder
   store::RunStatus status = store::RunStatus::Failed;
   std::int64_t runId = 0;               ///< 0 if not recorded
-  std::string message;                  ///< error / interruption message
+  std::string message;                  ///< error / interruption message ("not run: ..." for a point never started)
   std::optional<RigResult> result;      ///< set when the run is done
+  bool reused = false;                  ///< finished by an earlier sweep into the same folder, with the same settings
   double wallSeconds = 0.0;             ///< wall-clock time of the run (unit: s)
 };
 
