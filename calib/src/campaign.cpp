@@ -44,6 +44,11 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
+/// A campaign run's folder under runs/: its point key and 8 hex digits of the build that ran it.
+std::string runFolder(const std::string& pointKey, const std::string& codeVersion) {
+  return fmt::format("{}-b{:08x}", pointKey, fnv1a(codeVersion) & 0xffffffffULL);
+}
+
 std::optional<double> responseOf(const nlohmann::json& measured, const std::string& which) {
   auto key = which == "truth" ? "truth_mean" : "instrument_mean";
   if (!measured.is_object() || !measured.contains(key) || !measured[key].is_number()) return std::nullopt;
@@ -182,9 +187,10 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
       Job& job = jobs[todo[n]];
       rigs::RunRequest req{.rigName = plan.rig,
                            .params = job.params,
-                           // The full key: a folder holds the run of these exact settings, so a
-                           // run redone there (its store record lost) is the same run.
-                           .outDir = opt.outDir / "runs" / job.point.pointKey,
+                           // The full key and the build: a folder holds the run of these exact
+                           // settings by this code, so a run redone there (its store record
+                           // lost) is the same run, and another build's run is left as it is.
+                           .outDir = opt.outDir / "runs" / runFolder(job.point.pointKey, opt.codeVersion),
                            .replace = true,
                            .dataDir = opt.dataDir,
                            .store = &*own,

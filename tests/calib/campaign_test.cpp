@@ -71,6 +71,26 @@ TEST_CASE("a factorial campaign of real rig runs fits the response the rig gives
   REQUIRE(again);
   CHECK(again->ran == 0);
   CHECK(again->reused == 6);
+  // Another build reuses nothing: the point key holds the settings, not the code.
+  auto other = options(dir);
+  other.codeVersion = "another build";
+  auto rebuilt = calib::runCampaign(dropPlan(), other);
+  REQUIRE(rebuilt);
+  CHECK(rebuilt->reused == 0);
+  CHECK(rebuilt->ran == 6);
+  // Each run's folder is named by its full point key (design point, replicate, settings hash)
+  // and its build, so the first build's runs are still there beside the second's.
+  std::set<std::string> folders;
+  for (const auto& e : fs::directory_iterator(dir / "runs")) {
+    CHECK(fs::exists(e.path() / "result.json"));
+    folders.insert(e.path().filename().string());
+  }
+  CHECK(folders.size() == 12);
+  for (const auto& p : rebuilt->points) {
+    int withKey = 0;
+    for (const auto& f : folders) withKey += f.rfind(p.pointKey + "-b", 0) == 0;
+    CHECK(withKey == 2);
+  }
 }
 
 TEST_CASE("seed_per_point gives every design run its own random seed; the default repeats one", "[calib][campaign]") {
