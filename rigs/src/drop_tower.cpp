@@ -359,8 +359,17 @@ std::expected<void, std::string> readDropTrack(DropReplicate& r, double h1, doub
       break;
     }
   }
-  if (kImpact == r.track.size())
-    return std::unexpected(std::string("drop_tower: the camera saw no rebound (is the seed in view? camera.view_* settings)"));
+  if (kImpact == r.track.size()) {
+    // Out of view is a set-up error; in view without a rise is a reading (a rebound below half a
+    // pixel, or between frames), which the gap diagnosis takes as e = 0.
+    const bool seenAtEnd = !r.track.empty() && std::isfinite(r.track.back().tracked);
+    if (!seenAtEnd)
+      return std::unexpected(std::string("drop_tower: the camera does not see the seed at the end of the run (is the seed in "
+                                         "view? camera.view_* settings)"));
+    return std::unexpected(std::string("drop_tower: the camera saw no rebound: the seed stayed in view, but its tracked "
+                                       "height never rose by half a pixel after the impact (a rebound below the camera's "
+                                       "resolution or between its frames)"));
+  }
   double apexCam = -1e300, lowAfter = 1e300;
   for (std::size_t k = kImpact + 1; k < r.track.size(); ++k) {
     const double h = r.track[k].tracked;

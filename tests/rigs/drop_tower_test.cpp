@@ -140,3 +140,23 @@ TEST_CASE("drop tower: bad settings give clear errors", "[rig][drop_tower]") {
   auto bad = runDrop({{"camera.reference", "middle"}}, "badref");
   REQUIRE_FALSE(bad);
 }
+
+TEST_CASE("drop tower: a seed out of the camera's view is a set-up error; a rebound below its resolution is a reading",
+          "[rig][drop_tower]") {
+  SECTION("the view starts a metre above the bed: the camera never sees the seed come to rest") {
+    auto o = sphereOnPlane();
+    o["camera.view_bottom_m"] = 1.0;
+    o["camera.view_height_m"] = 0.1;
+    auto r = runDrop(o, "out_of_view");
+    REQUIRE_FALSE(r);
+    CHECK_THAT(r.error(), Catch::Contains("does not see the seed") && Catch::Contains("camera.view_"));
+    CHECK_THAT(r.error(), !Catch::Contains("saw no rebound"));
+  }
+  SECTION("e = 0.01 from 200 mm: H2 = e^2 H1 = 0.02 mm, under half of a 0.25 mm pixel") {
+    auto o = sphereOnPlane();
+    o["interaction.sphere-soil.restitution"] = 0.01;
+    auto r = runDrop(o, "below_resolution");
+    REQUIRE_FALSE(r);
+    CHECK_THAT(r.error(), Catch::Contains("saw no rebound") && Catch::Contains("stayed in view"));
+  }
+}
