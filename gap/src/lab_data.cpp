@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace dem::gap {
 
@@ -184,6 +185,11 @@ std::expected<T, std::string> field(const nlohmann::json& j, const char* name, c
 }
 
 std::expected<Curve, std::string> curveFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) return std::unexpected(where + ": must be an object");
+  static const std::vector<std::string> cKeys = {"kind", "x_name", "x_unit", "y_name", "y_unit", "x", "y", "y_sd", "segments"};
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (std::find(cKeys.begin(), cKeys.end(), it.key()) == cKeys.end())
+      return std::unexpected(fmt::format("{}: unknown field '{}' (allowed: {})", where, it.key(), fmt::join(cKeys, ", ")));
   Curve c;
   auto kind = field<std::string>(j, "kind", where, std::string());
   auto xn = field<std::string>(j, "x_name", where, std::string("x"));
@@ -231,12 +237,27 @@ std::expected<LabDataSet, std::string> labDataFromJson(const nlohmann::json& j, 
     if (!j["default_cv"].is_number()) return std::unexpected(origin + ": field 'default_cv' must be a number");
     d.defaultCv = j["default_cv"].get<double>();
   }
+  static const std::vector<std::string> cTopKeys = {"format", "name", "source", "default_cv", "observations"};
+  static const std::vector<std::string> cObsKeys = {"rig",    "seed", "condition",  "quantity", "unit",       "values", "mean",
+                                                    "n",      "sd",   "sd_assumed", "curves",   "photographs", "note"};
+  // A misspelt field would otherwise be dropped without a word (a "sd" typed "sdev" read as no SD).
+  auto unknownKey = [](const nlohmann::json& obj, const std::vector<std::string>& allowed) -> std::string {
+    for (auto it = obj.begin(); it != obj.end(); ++it)
+      if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) return it.key();
+    return {};
+  };
+  if (auto k = unknownKey(j, cTopKeys); !k.empty())
+    return std::unexpected(fmt::format("{}: unknown field '{}' (allowed: {})", origin, k, fmt::join(cTopKeys, ", ")));
+  if (!(d.defaultCv >= 0.0) || !std::isfinite(d.defaultCv))
+    return std::unexpected(fmt::format("{}: field 'default_cv' = {} must be a finite number >= 0", origin, d.defaultCv));
   if (!j.contains("observations")) return std::unexpected(origin + ": missing field 'observations'");
   if (!j["observations"].is_array()) return std::unexpected(origin + ": field 'observations' must be an array");
   std::size_t i = 0;
   for (const auto& oj : j["observations"]) {
     const std::string where = fmt::format("{}: observation {}", origin, i);
     if (!oj.is_object()) return std::unexpected(where + ": must be an object");
+    if (auto k = unknownKey(oj, cObsKeys); !k.empty())
+      return std::unexpected(fmt::format("{}: unknown field '{}' (allowed: {})", where, k, fmt::join(cObsKeys, ", ")));
     Observation o;
     auto rig = field<std::string>(oj, "rig", where);
     if (!rig) return std::unexpected(rig.error());
@@ -251,6 +272,11 @@ std::expected<LabDataSet, std::string> labDataFromJson(const nlohmann::json& j, 
     o.q = {*rig, *seed, *cond, *qn, *unit};
     const std::string w2 = fmt::format("{}: observation {} ({})", origin, i, o.q.key());
     if (oj.contains("values")) {
+      for (const char* k : {"mean", "sd", "n"})
+        if (oj.contains(k))
+          return std::unexpected(fmt::format("{}: field '{}' is given beside 'values': give the replicates ('values') or "
+                                             "their summary ('mean', 'sd', 'n'), not both",
+                                             w2, k));
       auto v = field<std::vector<double>>(oj, "values", w2);
       if (!v) return std::unexpected(v.error());
       if (v->empty()) return std::unexpected(w2 + ": field 'values' is empty");
@@ -266,6 +292,9 @@ std::expected<LabDataSet, std::string> labDataFromJson(const nlohmann::json& j, 
       if (oj.contains("sd") && !oj["sd"].is_null()) {
         auto s = field<double>(oj, "sd", w2);
         if (!s) return std::unexpected(s.error());
+        // Checked here: completeSummaries() below replaces an SD <= 0 by default_cv * |mean|.
+        if (!(*s >= 0.0) || !std::isfinite(*s))
+          return std::unexpected(fmt::format("{}: field 'sd' = {} must be a finite number >= 0 (0 or null: default_cv * |mean|)", w2, *s));
         o.sd = *s;
         o.sdAssumed = oj.value("sd_assumed", false);
       }

@@ -120,6 +120,26 @@ TEST_CASE("lab data errors: one clear message naming the file and the field", "[
     REQUIRE_FALSE(d.has_value());
     CHECK(d.error().find("line 1: missing field 'value'") != std::string::npos);
   }
+  SECTION("a negative SD (it had been replaced by default_cv * |mean| without a word)") {
+    auto p = writeFile("negsd.json", R"({"observations": [{"rig": "drop_tower", "seed": "soybean", "quantity": "restitution", "unit": "1", "mean": 0.2, "sd": -0.1, "n": 5}]})");
+    auto d = loadLabData(p);
+    REQUIRE_FALSE(d.has_value());
+    CHECK(d.error().find(p.string()) != std::string::npos);
+    CHECK(d.error().find("field 'sd' = -0.1 must be a finite number >= 0") != std::string::npos);
+  }
+  SECTION("a misspelt field is named with the allowed ones") {
+    auto p = writeFile("typo.json", R"({"observations": [{"rig": "drop_tower", "seed": "soybean", "quantity": "restitution", "unit": "1", "mena": 0.2, "values": [0.2]}]})");
+    auto d = loadLabData(p);
+    REQUIRE_FALSE(d.has_value());
+    CHECK(d.error().find("unknown field 'mena'") != std::string::npos);
+    CHECK(d.error().find("sd_assumed") != std::string::npos);
+  }
+  SECTION("replicates and a summary together") {
+    auto p = writeFile("both.json", R"({"observations": [{"rig": "drop_tower", "seed": "soybean", "quantity": "restitution", "unit": "1", "values": [0.2, 0.21], "sd": 0.3}]})");
+    auto d = loadLabData(p);
+    REQUIRE_FALSE(d.has_value());
+    CHECK(d.error().find("field 'sd' is given beside 'values'") != std::string::npos);
+  }
   SECTION("CSV cell that is not a number") {
     auto p = writeFile("nan.csv", "rig,seed,condition,quantity,unit,value\ndrop_tower,soybean,,restitution,1,abc\n");
     auto d = loadLabData(p);
