@@ -40,6 +40,29 @@ int fail(int code, const std::string& msg) {
   return code;
 }
 
+/// The rig runs of a diagnosis or a blind test are kept in OUT/rig_runs.json (every finished run,
+/// rewritten after each simulator call), and Ctrl-C stops them: the same command started again
+/// resumes from that file. Returns the file (empty without an output folder).
+std::expected<fs::path, std::string> makeResumable(gap::RigSimulatorOptions& so, const std::string& out) {
+  installSignalHandlers();
+  so.stop = &stopFlag();
+  so.codeVersion = versionString();
+  if (out.empty()) return fs::path();
+  if (fs::exists(out) && !fs::is_directory(out)) return std::unexpected(fmt::format("--out {}: is a file, not a folder", out));
+  so.cacheFile = fs::path(out) / "rig_runs.json";  // the folder is made with the first finished run
+  return so.cacheFile;
+}
+
+/// The exit of a diagnosis or blind test that failed: interrupted (the finished rig runs are in
+/// the cache file) or an error.
+int failRun(const std::string& error, const fs::path& cacheFile) {
+  if (!stopFlag().load()) return fail(cExitFailed, error);
+  std::fprintf(stderr, "seedlab gap: interrupted; %s\n",
+               cacheFile.empty() ? "no output folder, so nothing is kept"
+                                 : fmt::format("the finished rig runs are kept in {}: the same command resumes", cacheFile.string()).c_str());
+  return cExitInterrupted;
+}
+
 std::vector<std::string> splitList(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -188,6 +211,7 @@ int leaveOutCommand(const DiagnoseOpts& o, const gap::Simulator& sim, const gap:
                     const gap::LabDataSet& lab, const gap::Model& model, const gap::DiagnosisOptions& d,
                     const gap::RigSimulatorStats& stats, std::chrono::steady_clock::time_point t0) {
   auto r = gap::leaveOneRigOut(sim, cat, lab, model, o.leaveOut, d);
+  if (!r && stopFlag().load()) return failRun(r.error(), fs::path(o.out) / "rig_runs.json");
   if (!r) return fail(cExitUsage, fmt::format("--leave-out {}: {}", o.leaveOut, r.error()));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string effects;
@@ -264,19 +288,25 @@ int diagnoseCommand(const DiagnoseOpts& o) {
   so.jobs = std::max(1, o.jobs);
   so.defaultReps = o.reps;
   so.truth = o.truth;
-  so.stop = &stopFlag();
   so.log = [t0](const std::string& line) {
     std::printf("[%6.0f s]%s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), line.c_str());
     std::fflush(stdout);
   };
-  auto sim = gap::makeRigSimulator(*cat, so, stats);
+  auto cacheFile = makeResumable(so, o.out);
+  if (!cacheFile) return fail(cExitFailed, cacheFile.error());
+  gap::Simulator sim;
+  try {
+    sim = gap::makeRigSimulator(*cat, so, stats);
+  } catch (const std::exception& e) {
+    return fail(cExitUsage, e.what());
+  }
   for (const auto& n : notes) std::printf("note: %s\n", n.c_str());
   std::printf("seedlab gap diagnose: %zu quantities, effects %s, budget %d per fit, %d sim replicates, %d jobs%s\n",
               lab.obs.size(), d.effects.empty() ? "all" : o.effects.c_str(), d.fitBudget, d.simReplicates, so.jobs,
               d.useSurrogates ? ", quadratic surrogates" : "");
   if (!o.leaveOut.empty()) return leaveOutCommand(o, sim, *cat, lab, *model, d, *stats, t0);
   auto r = gap::diagnose(sim, *cat, lab, *model, d);
-  if (!r) return fail(cExitFailed, r.error());
+  if (!r) return failRun(r.error(), *cacheFile);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& n : notes) r->notes.push_back(n);
   r->notes.push_back(fmt::format("real rigs (quick preset), {} simulator calls, {} rig runs ({} replicate runs served from the "
@@ -386,11 +416,17 @@ int blindCommand(const BlindOpts& o) {
   so.dataDir = dataDir();
   so.jobs = std::max(1, o.jobs);
   so.defaultReps = o.reps;
-  so.stop = &stopFlag();
+  auto cacheFile = makeResumable(so, o.out);
+  if (!cacheFile) return fail(cExitFailed, cacheFile.error());
   std::printf("seedlab gap blindtest: %d draws over %zu effects, %zu quantities, %d lab replicates, budget %d per fit, %d jobs\n",
               o.draws, b.effects.size(), b.quantities.size(), b.replicates, o.budget, so.jobs);
   std::fflush(stdout);
-  auto factory = gap::rigSimulatorFactory(*cat, so, stats, true);
+  gap::SimulatorFactory factory;
+  try {
+    factory = gap::rigSimulatorFactory(*cat, so, stats, true);
+  } catch (const std::exception& e) {
+    return fail(cExitUsage, e.what());
+  }
   b.onDraw = [t0](const gap::BlindDraw& d, int i) {
     std::string hp;
     for (double v : d.hiddenParams) hp += fmt::format("{}{:.4g}", hp.empty() ? "" : ", ", v);
@@ -404,7 +440,7 @@ int blindCommand(const BlindOpts& o) {
   };
   // One draw at a time, so that progress is visible; the seeds are those of a single call.
   auto r = gap::blindTest(factory, *cat, o.draws, o.seed, b);
-  if (!r) return fail(cExitFailed, r.error());
+  if (!r) return failRun(r.error(), *cacheFile);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s", r->text().c_str());
   std::printf("wall time: %.0f s (%ld rig runs, %ld cached)\n", wall, stats->runs, stats->cacheHits);

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <fstream>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -23,6 +24,7 @@
 #include "rigs/params.hpp"
 #include "rigs/rig.hpp"
 #include "rigs/rig_common.hpp"
+#include "store/atomic_file.hpp"
 
 namespace dem::gap {
 
@@ -195,7 +197,65 @@ bool batched(const std::string& rig, const nlohmann::json& over) {
 struct Memo {
   std::mutex mutex;
   std::map<RunKey, Cached> cache;
+  std::filesystem::path file;  ///< RigSimulatorOptions::cacheFile (empty: memory only)
+  nlohmann::json header;       ///< what a cache file must match to be used
+  std::size_t saved = 0;       ///< entries in the file as last written
 };
+
+constexpr const char* cCacheFormat = "seedlab-rig-run-cache/1";
+
+nlohmann::json cacheHeader(const RigSimulatorOptions& o) {
+  return {{"format", cCacheFormat}, {"code_version", o.codeVersion}, {"preset", o.preset}, {"truth", o.truth}};
+}
+
+/// Reads the cache file into the memo; a missing file is an empty cache, one of another build (or
+/// preset, or truth setting) is not used, and a broken one is an error naming it.
+void loadCache(Memo& m, const RigSimulatorOptions& o) {
+  m.file = o.cacheFile;
+  m.header = cacheHeader(o);
+  if (m.file.empty()) return;
+  std::ifstream in(m.file);
+  if (!in) return;
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("runs") || !j["runs"].is_array())
+    throw std::runtime_error(fmt::format("{}: not a rig-run cache ({}); move it away to start afresh", m.file.string(), cCacheFormat));
+  for (const auto& [k, v] : m.header.items())
+    if (!j.contains(k) || j[k] != v) {
+      if (o.log)
+        o.log(fmt::format("  {}: written with {} = {}, this run has {}: not used", m.file.string(), k,
+                          j.contains(k) ? j[k].dump() : "nothing", v.dump()));
+      return;
+    }
+  for (const auto& r : j["runs"]) {
+    RunKey key{r.at("rig").get<std::string>(), r.at("settings").get<std::string>(), r.at("seed").get<std::uint64_t>(),
+               r.at("reps").get<int>()};
+    Cached c;
+    for (const auto& v : r.at("values")) c.values.push_back(v.is_null() ? std::nan("") : v.get<double>());
+    c.quantity = r.at("quantity").get<std::string>();
+    c.unit = r.at("unit").get<std::string>();
+    m.cache.emplace(std::move(key), std::move(c));
+  }
+  m.saved = m.cache.size();
+  if (o.log) o.log(fmt::format("  resumed {} finished rig runs from {}", m.saved, m.file.string()));
+}
+
+/// Rewrites the cache file if the memo grew (call with the memo's mutex held).
+void saveCache(Memo& m) {
+  if (m.file.empty() || m.cache.size() == m.saved) return;
+  nlohmann::json j = m.header;
+  j["runs"] = nlohmann::json::array();
+  for (const auto& [k, c] : m.cache) {
+    nlohmann::json vals = nlohmann::json::array();
+    for (double v : c.values) vals.push_back(std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr));
+    j["runs"].push_back({{"rig", k.rig}, {"settings", k.settings}, {"seed", k.seed}, {"reps", k.reps}, {"values", vals},
+                         {"quantity", c.quantity}, {"unit", c.unit}});
+  }
+  std::error_code ec;
+  if (m.file.has_parent_path()) std::filesystem::create_directories(m.file.parent_path(), ec);
+  if (ec) throw std::runtime_error(fmt::format("{}: cannot create the folder: {}", m.file.parent_path().string(), ec.message()));
+  if (auto ok = store::writeFileAtomic(m.file, j.dump() + "\n"); !ok) throw std::runtime_error(ok.error());
+  m.saved = m.cache.size();
+}
 
 struct State {
   EffectCatalogue catalogue;
@@ -339,13 +399,20 @@ std::vector<SimResult> simulate(State& st, const Model& m, const std::vector<Qua
     std::vector<std::jthread> pool;
     for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   }
+  {
+    // The runs that finished are kept (and saved) even when another run of this call failed or
+    // was interrupted: a rerun does not repeat them.
+    std::lock_guard lock(st.memo->mutex);
+    for (std::size_t k : order)
+      if (errors[k].empty()) st.memo->cache[todo[k].key] = out[k];
+    saveCache(*st.memo);
+  }
   for (std::size_t k : order)
     if (!errors[k].empty()) throw std::runtime_error(errors[k]);
   {
     std::lock_guard lock(st.memo->mutex);
     for (std::size_t k = 0; k < todo.size(); ++k) {
       const std::size_t src = unique.at(todo[k].key);
-      st.memo->cache[todo[k].key] = out[src];
       for (int n = 0; n < todo[k].key.reps; ++n)
         got[todo[k].q][static_cast<std::size_t>(todo[k].rep + n)] = {out[src], static_cast<std::size_t>(n)};
     }
@@ -379,12 +446,22 @@ Simulator makeSimulator(const EffectCatalogue& catalogue, const RigSimulatorOpti
 
 Simulator makeRigSimulator(const EffectCatalogue& catalogue, const RigSimulatorOptions& options,
                            std::shared_ptr<RigSimulatorStats> stats) {
-  return makeSimulator(catalogue, options, std::move(stats), std::make_shared<Memo>());
+  auto memo = std::make_shared<Memo>();
+  loadCache(*memo, options);
+  return makeSimulator(catalogue, options, std::move(stats), std::move(memo));
 }
 
 SimulatorFactory rigSimulatorFactory(const EffectCatalogue& catalogue, const RigSimulatorOptions& options,
                                      std::shared_ptr<RigSimulatorStats> stats, bool shareCache) {
-  auto memo = shareCache ? std::make_shared<Memo>() : nullptr;
+  // Each simulator of its own would rewrite one file with its own runs: a cache file needs the
+  // shared memo.
+  if (!shareCache && !options.cacheFile.empty())
+    throw std::invalid_argument("rigSimulatorFactory: a cache file needs shareCache = true");
+  std::shared_ptr<Memo> memo;
+  if (shareCache) {
+    memo = std::make_shared<Memo>();
+    loadCache(*memo, options);
+  }
   return [catalogue, options, stats, memo] {
     return makeSimulator(catalogue, options, stats, memo ? memo : std::make_shared<Memo>());
   };

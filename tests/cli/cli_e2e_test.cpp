@@ -447,3 +447,50 @@ TEST_CASE("bench scaling times every bed in every round, compares sizes and thre
   CHECK_THAT(bad.text, Catch::Contains(cut.string()));
   CHECK_THAT(bad.text, Catch::Contains("ends after 1 of 12 points"));
 }
+
+TEST_CASE("gap blindtest stopped by SIGINT keeps its finished rig runs; the same command resumes with the same result",
+          "[cli][slow]") {
+  const auto dir = scratch("blind_resume");
+  const std::vector<std::string> args = {"gap",     "blindtest", "--draws", "1",   "--rigs", "drop_tower", "--seeds", "sphere",
+                                         "--effects", "air_drag", "--budget", "2", "--jobs", "2",          "--out",   dir.string()};
+  std::string line;
+  for (const auto& a : args) line += a + " ";
+  const fs::path cache = dir / "rig_runs.json";
+  pid_t pid = spawnSeedlab(args);
+  // Stopped once the first rig runs are in the cache file.
+  bool saved = false;
+  for (int i = 0; i < 600 && !saved; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    saved = fs::exists(cache);
+  }
+  REQUIRE(saved);
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  CHECK_FALSE(fs::exists(dir / "blindtest.json"));
+  const auto kept = readJson(cache)["runs"].size();
+  CHECK(kept > 0);
+  auto resumed = runSeedlab(line);
+  INFO(resumed.text);
+  REQUIRE(resumed.code == 0);
+  // The finished runs are served from the file, not run again.
+  long runs = -1, cached = -1;
+  const auto at = resumed.text.find("wall time:");
+  REQUIRE(at != std::string::npos);
+  REQUIRE(std::sscanf(resumed.text.c_str() + at, "wall time: %*f s (%ld rig runs, %ld cached)", &runs, &cached) == 2);
+  CHECK(cached >= static_cast<long>(kept));
+  // The same result as an uninterrupted run: the runs are deterministic, cached or not.
+  const auto full = scratch("blind_full");
+  std::string fullLine = line.substr(0, line.rfind("--out")) + "--out " + full.string();
+  auto plain = runSeedlab(fullLine);
+  REQUIRE(plain.code == 0);
+  const auto a = readJson(dir / "blindtest.json")["draws"], b = readJson(full / "blindtest.json")["draws"];
+  REQUIRE(a.size() == 1);
+  REQUIRE(b.size() == 1);
+  for (const char* k : {"hidden", "hidden_params", "diagnosed", "fitted_strength", "strength_error"}) {
+    INFO(k);
+    CHECK(a[0][k] == b[0][k]);
+  }
+}

@@ -2,6 +2,8 @@
 // rig settings of the rigs it declares, and each changes the physics in the expected direction
 // and size (against closed forms where there is one). Quick presets; the frozen-bed run is
 // [.slow] (it settles a soil layer, about 40 s).
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -363,4 +365,44 @@ TEST_CASE("an effect acts only on the rigs it declares: another rig reuses the b
   INFO("rebound reading without drag " << e0 << ", with drag " << e1);
   CHECK((std::isnan(e1) || e1 < e0));
   CHECK(stats->runs > runs2);
+}
+
+TEST_CASE("rig simulator cache file: a second simulator resumes the finished runs, also those of a call that failed",
+          "[gap][rigs]") {
+  const auto cat = realCatalogue();
+  const auto dir = std::filesystem::temp_directory_path() / ("seedlab-gap-cache-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto opt = simOptions();
+  opt.cacheFile = dir / "rig_runs.json";
+  opt.codeVersion = "test build";
+  const Quantity drop{"drop_tower", "sphere", "", "restitution", "1"};
+  const Quantity ramp = canonicalQuantity("ramp_45", "sphere");
+  // The drop camera looks a metre above the bed: its runs fail; the ramp's finish.
+  Model blind;
+  blind.baseParams["drop_tower:camera.view_bottom_m"] = 1.0;
+  blind.baseParams["drop_tower:camera.view_height_m"] = 0.1;
+  auto s1 = std::make_shared<RigSimulatorStats>();
+  {
+    auto sim = makeRigSimulator(cat, opt, s1);
+    CHECK_THROWS_WITH(sim(blind, {ramp, drop}, 1), Catch::Contains("does not see the seed"));
+  }
+  REQUIRE(std::filesystem::exists(opt.cacheFile));
+  const long rampRuns = s1->runs - 1;  // one replicate run of the drop failed (after the ramp's ran)
+  REQUIRE(s1->runs >= 2);
+  // A new simulator on the same file runs nothing for the ramp, and gives the same numbers as a
+  // fresh simulator without the file.
+  auto s2 = std::make_shared<RigSimulatorStats>();
+  auto resumed = makeRigSimulator(cat, opt, s2)(blind, {ramp}, 1);
+  CHECK(s2->runs == 0);
+  CHECK(s2->cacheHits >= rampRuns);
+  auto plain = simOptions();
+  auto fresh = makeRigSimulator(cat, plain)(blind, {ramp}, 1);
+  CHECK(resumed.front().values == fresh.front().values);
+  // Another build does not use the file.
+  auto s3 = std::make_shared<RigSimulatorStats>();
+  opt.codeVersion = "another build";
+  (void)makeRigSimulator(cat, opt, s3)(blind, {ramp}, 1);
+  CHECK(s3->runs > 0);
+  std::filesystem::remove_all(dir);
 }

@@ -44,6 +44,12 @@ struct RigSimulatorOptions {
   std::filesystem::path scratchDir;   ///< rig runs write their files here, removed after (empty: system temp)
   std::function<void(const std::string&)> log;  ///< one line per simulator call (null: silent)
   const std::atomic<bool>* stop = nullptr;      ///< Ctrl-C
+  /// Finished rig runs are kept in this file: read when the simulator is made, rewritten
+  /// (atomically) after every call that ran something, also when a run of the call failed or was
+  /// interrupted. A second invocation with the same file therefore resumes where the first
+  /// stopped. Empty: memory only.
+  std::filesystem::path cacheFile;
+  std::string codeVersion;  ///< the build: a cache file written by another build (or with another truth/preset) is not used
 };
 
 /// Counters of a rig simulator (all calls of all copies).
