@@ -153,6 +153,16 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
     return out;
   }
   files.push_back("result.json");
+  // The files reach the disk before their names do (a crash of the machine, not only of the
+  // process, leaves no published name on a file that was never written out).
+  for (const auto& f : files) {
+    if (auto ok = store::syncFile(staging / f); !ok) {
+      out.message = ok.error();
+      fs::remove_all(staging, ec);
+      finish(store::RunStatus::Failed, nullptr, {});
+      return out;
+    }
+  }
   std::vector<std::string> published;
   for (const auto& f : files) {
     fs::path dst = req.outDir / f;
@@ -167,6 +177,7 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
     published.push_back(fs::absolute(dst).string());
   }
   fs::remove_all(staging, ec);
+  (void)store::syncFile(req.outDir);  // the renames (best effort)
   out.result = std::move(*result);
   finish(store::RunStatus::Done, summary(*out.result), published);
   return out;

@@ -181,7 +181,7 @@ std::expected<RunStore, std::string> RunStore::open(const std::string& path) {
   // then, so it tries again, for at most the busy timeout.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(cBusyTimeoutMs);
   for (;;) {
-    auto r = impl->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
+    auto r = impl->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL;");
     if (r) r = impl->exec(cSchema);
     if (r) break;
     const int code = sqlite3_errcode(impl->db) & 0xff;

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -171,6 +173,27 @@ TEST_CASE("atomic file write replaces the whole file", "[store]") {
   for (auto& e : fs::directory_iterator(dir)) leftovers += e.path().filename() != "a.json";
   CHECK(leftovers == 0);
   CHECK_FALSE(writeFileAtomic(dir / "no-such-folder" / "x", "y"));
+
+  // Threads writing one file: every write succeeds, the file is always one whole text, and no
+  // temporary is left (a temporary named by the process alone was shared between threads).
+  std::vector<std::string> texts;
+  for (int t = 0; t < 4; ++t) texts.push_back(std::string(100000 + t, static_cast<char>('a' + t)));
+  std::atomic<int> failures{0};
+  {
+    std::vector<std::jthread> pool;
+    for (int t = 0; t < 4; ++t)
+      pool.emplace_back([&, t] {
+        for (int k = 0; k < 50; ++k)
+          if (!writeFileAtomic(f, texts[static_cast<std::size_t>(t)])) ++failures;
+      });
+  }
+  CHECK(failures == 0);
+  std::ifstream in2(f);
+  const std::string last((std::istreambuf_iterator<char>(in2)), {});
+  CHECK(std::find(texts.begin(), texts.end(), last) != texts.end());
+  leftovers = 0;
+  for (auto& e : fs::directory_iterator(dir)) leftovers += e.path().filename() != "a.json";
+  CHECK(leftovers == 0);
 }
 
 TEST_CASE("threads that open a new store at the same moment all get it", "[store]") {
