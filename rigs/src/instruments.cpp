@@ -77,12 +77,16 @@ void SlipDetector::reset(const std::vector<Vec3>& start) {
 
 int SlipDetector::update(const std::vector<Vec3>& now) {
   if (mSlipped >= 0) return mSlipped;
-  auto quantise = [&](const Vec3& v) {
-    if (mPixel <= 0) return v;
-    return Vec3((v.array() / mPixel).round() * mPixel);
+  // The camera looks down the box's normal (z of the box frame) at its floor: it sees a seed's
+  // position in the floor's plane, in whole pixels; a movement along its line of sight (a seed
+  // lifting or settling) is not seen.
+  auto image = [&](const Vec3& v) {
+    const Eigen::Vector2d xy(v.x(), v.y());
+    if (mPixel <= 0) return xy;
+    return Eigen::Vector2d((xy.array() / mPixel).round() * mPixel);
   };
   for (std::size_t i = 0; i < now.size() && i < mStart.size(); ++i) {
-    if ((quantise(now[i]) - quantise(mStart[i])).norm() > mThreshold) {
+    if ((image(now[i]) - image(mStart[i])).norm() > mThreshold) {
       mSlipped = static_cast<int>(i);
       break;
     }

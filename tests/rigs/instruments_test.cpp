@@ -102,5 +102,16 @@ TEST_CASE("slip detector fires at the first seed beyond the threshold", "[rig][i
   CHECK(s.update({Vec3(0.0009, 0, 0), Vec3(0.01, 0, 0)}) == -1);
   CHECK(s.update({Vec3(0.0009, 0, 0), Vec3(0.0111, 0, 0)}) == 1);
   CHECK(s.update({Vec3::Zero(), Vec3(0.01, 0, 0)}) == 1);  // latched
+  // The camera looks down the box's normal: 2 mm along its line of sight (z) is not seen, 1.1 mm
+  // across the floor (y) is.
+  SlipDetector top(1e-3, 0.0);
+  top.reset({Vec3::Zero()});
+  CHECK(top.update({Vec3(0, 0, 2e-3)}) == -1);
+  CHECK(top.update({Vec3(0, 1.1e-3, 2e-3)}) == 0);
+  // In whole pixels of 0.5 mm: 1.2 mm reads as 1.0 mm (not beyond 1 mm), 1.3 mm as 1.5 mm.
+  SlipDetector px(1e-3, 0.5e-3);
+  px.reset({Vec3::Zero()});
+  CHECK(px.update({Vec3(1.2e-3, 0, 0)}) == -1);
+  CHECK(px.update({Vec3(1.3e-3, 0, 0)}) == 0);
   CHECK(Inclinometer{0.1}.read(26.5649) == Approx(26.6));
 }

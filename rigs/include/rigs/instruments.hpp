@@ -71,9 +71,11 @@ struct Inclinometer {
   double read(double trueAngleDeg) const;
 };
 
-/// Slip detector of the box camera: a seed has slipped once its reference point has moved more
-/// than `threshold` relative to the box since the start (measured in the box frame, quantised
-/// to the camera's pixel size).
+/// Slip detector of the box camera, which looks down the box's normal at its floor: a seed has
+/// slipped once its image has moved more than `threshold` relative to the box since the start.
+/// The image is the seed's centre projected onto the floor's plane (x, y of the box frame; the
+/// stand-in for its silhouette's centroid), in whole pixels of the camera; a movement along the
+/// line of sight (z) is not seen.
 class SlipDetector {
  public:
   SlipDetector(double threshold, double pixelSize);
