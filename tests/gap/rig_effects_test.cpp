@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <set>
 
 #include "gap/blind_test.hpp"
 #include "gap/diagnose.hpp"
@@ -319,7 +320,7 @@ TEST_CASE("blind test on the real drop tower: hidden air drag or frame rate, nam
   o.quantities = {{"drop_tower", "sphere", "", "restitution", "1"},
                   {"drop_tower", "sphere", "drop_height=500mm", "restitution", "1"}};
   o.replicates = 3;
-  o.measurementCv = 0.005;
+  o.measurementCv = 0.01;  // the camera's reading noise of the README's blind campaign
   o.effects = {"air_drag", "instrument"};
   o.diagnosis.fitBudget = 6;
   o.diagnosis.fitStarts = 1;
@@ -332,11 +333,15 @@ TEST_CASE("blind test on the real drop tower: hidden air drag or frame rate, nam
   o.diagnosis.simReplicates = 1;
   o.workDir = std::filesystem::temp_directory_path() / "seedlab-gap-blind-rig-test";
   auto stats = std::make_shared<RigSimulatorStats>();
-  auto r = blindTest(rigSimulatorFactory(cat, simOptions(), stats, true), cat, 2, 5, o);
+  // Four draws, both effects among them: guessing names all four with probability 1/16.
+  auto r = blindTest(rigSimulatorFactory(cat, simOptions(), stats, true), cat, 4, 5, o);
   REQUIRE(r.has_value());
   INFO(r->text());
-  CHECK(r->draws.size() == 2);
-  CHECK(r->top1Accuracy >= 0.5);
+  REQUIRE(r->draws.size() == 4);
+  std::set<std::string> hidden;
+  for (const auto& d : r->draws) hidden.insert(d.hidden);
+  CHECK(hidden.size() == 2);
+  CHECK(r->top1Accuracy == 1.0);
   CHECK(r->text().find("top-1 accuracy: ") != std::string::npos);
   std::filesystem::remove_all(o.workDir);
 }
