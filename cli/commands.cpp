@@ -132,7 +132,11 @@ int runCommand(const RunOptions& o) {
       std::fprintf(stderr, "seedlab: run %lld interrupted; nothing was written to %s\n",
                    static_cast<long long>(outcome.runId), outDir.string().c_str());
       return cExitInterrupted;
-    default: return fail(cExitFailed, fmt::format("rig '{}' failed: {}", o.rig, outcome.message));
+    default:
+      if (outcome.refused)  // a usage error: the settings, not the run
+        return fail(cExitUsage, fmt::format("rig '{}' refuses the settings ({}): {}", o.rig,
+                                            o.config.empty() ? "defaults and --set" : o.config + ", --set", outcome.message));
+      return fail(cExitFailed, fmt::format("rig '{}' failed: {}", o.rig, outcome.message));
   }
 }
 

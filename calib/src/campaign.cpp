@@ -97,7 +97,8 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
   }
   auto design = campaignDesign(plan);
   if (!design) return std::unexpected(design.error());
-  const auto schema = info->make()->schema();
+  const auto probe = info->make();
+  const auto schema = probe->schema();
 
   // Resolve every run's parameters before running anything: a bad plan fails here.
   struct Job {
@@ -125,6 +126,10 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
       if (!params) return std::unexpected(params.error());
       if (params->has("data.materials") && params->text("data.materials").empty())
         params->set("data.materials", (opt.dataDir / "paper" / "materials.json").string());
+      // What the rig would refuse at once (a bed it does not build, a broken materials file)
+      // fails the plan here, not every run.
+      if (auto ok = probe->check(*params, opt.dataDir); !ok)
+        return std::unexpected(fmt::format("{} (plan '{}'), design point {}: {}", plan.source, plan.name, i + 1, ok.error()));
       pt.pointKey = fmt::format("p{:03d}-r{}-{:016x}", i + 1, r, fnv1a(params->json().dump()));
       jobs.push_back({pt, *params});
     }

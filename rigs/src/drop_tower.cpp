@@ -85,20 +85,29 @@ media::Point toPoint(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
 
 }  // namespace
 
-std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
-  const auto& p = ctx.params;
-  const std::string preset = p.text("run.preset");
-  const std::string bedKind = p.text("run.bed");
-  if (bedKind == "live")
+std::expected<void, std::string> DropTower::check(const ParamSet& p, const std::filesystem::path& dataDir) const {
+  if (p.text("run.bed") == "live")
     return std::unexpected(std::string(
         "drop_tower: run.bed = live is not supported (a JKR + bond soil bed under a single seed costs minutes per "
         "replicate and the seed's rebound is read against a still surface); use run.bed = plane or frozen"));
+  if (!parseReferencePoint(p.text("camera.reference")))
+    return std::unexpected("camera.reference: unknown '" + p.text("camera.reference") + "'");
+  auto seed = seedModel(p, dataDir);
+  if (!seed) return std::unexpected(seed.error());
+  if (auto db = loadMaterials(p, {seed->material, "soil"}, {}); !db) return std::unexpected(db.error());
+  return {};
+}
+
+std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {
+  const auto& p = ctx.params;
+  if (auto ok = check(p, ctx.dataDir); !ok) return std::unexpected(ok.error());
+  const std::string preset = p.text("run.preset");
+  const std::string bedKind = p.text("run.bed");
   const double h1 = p.real("drop.height_m");
   const double fps = p.real("camera.fps");
   double tMax = p.real("drop.max_time_s");
   const int reps = static_cast<int>(p.integer("run.reps"));
-  auto ref = parseReferencePoint(p.text("camera.reference"));
-  if (!ref) return std::unexpected("camera.reference: unknown '" + p.text("camera.reference") + "'");
+  const auto ref = parseReferencePoint(p.text("camera.reference"));  // checked above
   const bool paper = preset == "paper";
   const double boxSize = p.optionalReal("drop.box_size_m").value_or(paper ? 0.1 : 0.05);
   const int layers = p.integer("drop.bed_layers") > 0 ? static_cast<int>(p.integer("drop.bed_layers")) : (paper ? 2 : 1);
@@ -318,8 +327,7 @@ std::expected<DropCamera, std::string> makeDropCamera(const ParamSet& p, double 
   d.viewHeight = viewH;
   d.pixelSize = 1.0 / d.camera.pixelsPerMetreAt((d.camera.position - camTarget).norm());
   d.key = media::toRgba8(d.keyColor);
-  auto ref = parseReferencePoint(p.text("camera.reference"));
-  if (!ref) return std::unexpected("camera.reference: unknown '" + p.text("camera.reference") + "'");
+  const auto ref = parseReferencePoint(p.text("camera.reference"));  // checked above
   d.reference = *ref;
   d.tolerance = static_cast<int>(p.integer("camera.tolerance"));
   return d;

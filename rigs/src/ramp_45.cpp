@@ -104,15 +104,23 @@ ParamSchema Ramp45::schema() const {
   return s;
 }
 
-std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {
-  const auto& p = ctx.params;
-  const std::string preset = p.text("run.preset");
-  const bool paper = preset == "paper";
-  const std::string bedKind = p.text("run.bed");
-  if (bedKind == "live")
+std::expected<void, std::string> Ramp45::check(const ParamSet& p, const std::filesystem::path& dataDir) const {
+  if (p.text("run.bed") == "live")
     return std::unexpected(
         "ramp_45: run.bed = live is not supported (a live soil bed under a rolling seed needs a settled, bonded "
         "layer on a 45 degree slope, which the rig does not build); use plane or frozen");
+  auto seed = seedModel(p, dataDir);
+  if (!seed) return std::unexpected(seed.error());
+  if (auto db = loadMaterials(p, {seed->material, "soil"}, {}); !db) return std::unexpected(db.error());
+  return {};
+}
+
+std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {
+  const auto& p = ctx.params;
+  if (auto ok = check(p, ctx.dataDir); !ok) return std::unexpected(ok.error());
+  const std::string preset = p.text("run.preset");
+  const bool paper = preset == "paper";
+  const std::string bedKind = p.text("run.bed");
   const RampSettings rs = rampSettings(p);
   const double angle = rs.angle;
   const double length = rs.length;

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "particles/material_db.hpp"
+
 namespace dem::rigs {
 
 double Series::mean() const {
@@ -69,6 +71,13 @@ std::expected<RigResult, std::string> RigResult::fromJson(const nlohmann::json& 
     for (const auto& f : j["files"])
       if (f.is_string()) r.files.push_back(f.get<std::string>());
   return r;
+}
+
+std::expected<void, std::string> Rig::check(const ParamSet& params, const std::filesystem::path&) const {
+  if (!params.has("data.materials") || params.text("data.materials").empty()) return {};
+  auto db = particles::MaterialDb::load(params.text("data.materials"));
+  if (!db) return std::unexpected(db.error());
+  return {};
 }
 
 ParamSchema commonSchema() {

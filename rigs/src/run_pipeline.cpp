@@ -37,6 +37,16 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
     out.message = fmt::format("unknown rig '{}'", req.rigName);
     return out;
   }
+  // Settings the rig would refuse at once stop the run here, before a folder or a record exists.
+  {
+    std::unique_ptr<Rig> probe = custom ? nullptr : info->make();
+    const Rig& rig = custom ? *custom : *probe;
+    if (auto ok = rig.check(req.params, req.dataDir); !ok) {
+      out.message = ok.error();
+      out.refused = true;
+      return out;
+    }
+  }
   std::error_code ec;
   // A finished run is never overwritten by accident: its files and its store record would no
   // longer agree.

@@ -91,16 +91,25 @@ struct SeedTruth {
 
 }  // namespace
 
-std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
-  const auto& p = ctx.params;
-  const std::string preset = p.text("run.preset");
-  const bool paper = preset == "paper";
-  const std::string bedKind = p.text("run.bed");
-  if (bedKind == "live")
+std::expected<void, std::string> TiltingBox::check(const ParamSet& p, const std::filesystem::path& dataDir) const {
+  if (p.text("run.bed") == "live")
     return std::unexpected(
         "tilting_box: run.bed = live is not supported (a loose soil bed would need the box's soil depth settled and "
         "carried for every replicate, beyond the quick budget); use run.bed = frozen (settled soil particles moving "
         "with the box) or plane");
+  if (auto ts = tiltSettings(p); !ts) return std::unexpected(ts.error());
+  auto seed = seedModel(p, dataDir);
+  if (!seed) return std::unexpected(seed.error());
+  if (auto db = loadMaterials(p, {seed->material, "soil"}, {}); !db) return std::unexpected(db.error());
+  return {};
+}
+
+std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {
+  const auto& p = ctx.params;
+  if (auto ok = check(p, ctx.dataDir); !ok) return std::unexpected(ok.error());
+  const std::string preset = p.text("run.preset");
+  const bool paper = preset == "paper";
+  const std::string bedKind = p.text("run.bed");
   auto ts = tiltSettings(p);
   if (!ts) return std::unexpected(ts.error());
   const double rateDeg = ts->rateDeg, boxL = ts->boxLength, boxW = ts->boxWidth;

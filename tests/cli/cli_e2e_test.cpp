@@ -109,6 +109,8 @@ TEST_CASE("bad input exits non-zero with one clear line and leaves nothing behin
   auto db = dir.string() + ".sqlite";
   auto cfg = scratch("typo.toml");
   std::ofstream(cfg) << "[drop]\nhieght_m = 0.3\n";
+  auto mat = scratch("broken_materials.json");
+  std::ofstream(mat) << "{\"materials\": {\"soil\": {\"density\": -5}}}\n";
   struct Case {
     std::string args, expect;
   };
@@ -117,6 +119,11 @@ TEST_CASE("bad input exits non-zero with one clear line and leaves nothing behin
       {"run sphere_drop --config " + cfg.string(), "unknown key 'drop.hieght_m'"},
       {"run sphere_drop --set engine.time_step_s=-1e-6", "engine.time_step_s"},
       {"run sphere_drop --set data.materials=/no/such/materials.json", "/no/such/materials.json"},
+      // Found by the rig's check, before the run's folder or record exists.
+      {"run drop_tower --bed live", "run.bed = live is not supported"},
+      {"run ramp_45 --bed live", "run.bed = live is not supported"},
+      {"run drop_tower --set data.materials=" + mat.string(), mat.string()},
+      {"run tilting_box --set tilt.start_deg=70 --set tilt.max_deg=60", "tilt.start_deg"},
   };
   for (const auto& c : cases) {
     auto out = runSeedlab(c.args + " --out " + dir.string() + " --store " + db);
@@ -125,6 +132,12 @@ TEST_CASE("bad input exits non-zero with one clear line and leaves nothing behin
     CHECK_THAT(out.text, Catch::Contains(c.expect));
     CHECK(std::count(out.text.begin(), out.text.end(), '\n') == 1);
     CHECK_FALSE(fs::exists(dir));
+  }
+  // Nor a record of a run.
+  if (fs::exists(db)) {
+    auto store = dem::store::RunStore::open(db);
+    REQUIRE(store);
+    CHECK(store->list()->empty());
   }
 }
 

@@ -18,6 +18,8 @@ class Ramp45 final : public Rig {
   /// replicate (instrument: ruler reading; truth: exact distance), writing ramp_path.csv and,
   /// when video.enabled, ramp_45.mp4 and ramp_45.png into ctx.outDir.
   std::expected<RigResult, std::string> run(RunContext& ctx) override;
+  /// Rig::check() + the bed kinds the rig builds, the seed model and the materials of its pairs.
+  std::expected<void, std::string> check(const ParamSet& params, const std::filesystem::path& dataDir) const override;
 };
 
 }  // namespace dem::rigs

@@ -64,6 +64,11 @@ class Rig {
   virtual ParamSchema schema() const = 0;
   /// Runs all replicates; errors are one clear line.
   virtual std::expected<RigResult, std::string> run(RunContext& ctx) = 0;
+  /// The set-up errors a run would stop on at once (a settings combination the rig refuses, a
+  /// materials file that does not load or lacks a pair), found without building anything:
+  /// executeRun() calls it before it creates the run's folder or its record. The default loads
+  /// data.materials, if the rig has it.
+  virtual std::expected<void, std::string> check(const ParamSet& params, const std::filesystem::path& dataDir) const;
 };
 
 /// A registry entry.

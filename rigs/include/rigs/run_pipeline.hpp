@@ -40,6 +40,7 @@ struct RunOutcome {
   std::int64_t runId = 0;                    ///< 0 if not recorded
   std::optional<RigResult> result;           ///< set when Done
   std::string message;                       ///< error / interruption message
+  bool refused = false;                      ///< Rig::check() refused the settings: no folder, no record
 };
 
 /// Runs the rig and records it. Never throws; errors come back in RunOutcome::message.

@@ -26,6 +26,8 @@ class TiltingBox final : public Rig {
   ParamSchema schema() const override;
   /// Runs run.reps replicates (seed yaw from run.random_seed + replicate).
   std::expected<RigResult, std::string> run(RunContext& ctx) override;
+  /// Rig::check() + the bed kinds the rig builds, the seed model and the materials of its pairs.
+  std::expected<void, std::string> check(const ParamSet& params, const std::filesystem::path& dataDir) const override;
 };
 
 }  // namespace dem::rigs
