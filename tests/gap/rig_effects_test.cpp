@@ -50,7 +50,10 @@ rigs::RigResult runModel(const EffectCatalogue& cat, const Model& m, const Quant
   REQUIRE(info);
   auto params = rigs::resolveParams(info->make()->schema(), *over, "test");
   REQUIRE(params.has_value());
-  const auto dir = std::filesystem::temp_directory_path() / ("seedlab-gap-rig-effects-" + q.rig);
+  // A folder of its own per call: ctest runs the cases of this file in parallel processes.
+  static int calls = 0;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("seedlab-gap-rig-effects-" + q.rig + "-" + std::to_string(::getpid()) + "-" + std::to_string(calls++));
   std::filesystem::create_directories(dir);
   auto silent = rigs::Progress::silent();
   rigs::RunContext ctx{.params = *params, .outDir = dir, .dataDir = std::filesystem::path(SEEDLAB_SOURCE_DIR) / "data",
