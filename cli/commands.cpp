@@ -52,7 +52,6 @@ struct RunOptions {
   std::optional<long long> randomSeed;
   std::optional<long long> threads;
   bool video = false, noVideo = false;
-  bool force = false;  ///< replace a finished run in --out
   std::string store;
   std::string engine = "seedlab";          // seedlab (ours) or liggghts
   liggghts::LaunchOptions liggghts;        // --np, --mpi-args, --hostfile, --allow-approx
@@ -109,7 +108,6 @@ int runCommand(const RunOptions& o) {
   rigs::RunRequest req{.rigName = o.rig,
                        .params = *params,
                        .outDir = outDir,
-                       .replace = o.force,
                        .dataDir = dataDir(),
                        .store = &*store,
                        .campaign = {},
@@ -126,6 +124,8 @@ int runCommand(const RunOptions& o) {
                   r.quantity.c_str(), r.instrument.mean(), r.instrument.sd(), r.unit == "1" ? "" : r.unit.c_str(),
                   r.instrument.values.size(), r.truth.mean(), r.truth.sd());
       std::printf("run %lld done; files in %s\n", static_cast<long long>(outcome.runId), outDir.string().c_str());
+      if (!outcome.archived.empty())
+        std::printf("the finished run that was in %s is now in %s\n", outDir.string().c_str(), outcome.archived.string().c_str());
       return cExitOk;
     }
     case store::RunStatus::Interrupted:
@@ -217,7 +217,6 @@ void registerCommands(CLI::App& app) {
   run->add_option("--threads", ro->threads, "OpenMP threads, 0 = all cores (= run.threads)");
   run->add_flag("--video", ro->video, "write an MP4 (= video.enabled=true)");
   run->add_flag("--no-video", ro->noVideo, "skip the MP4 (= video.enabled=false)");
-  run->add_flag("--force", ro->force, "replace the finished run in --out (refused otherwise)");
   run->add_option("--store", ro->store, "run store database (default $SEEDLAB_STORE or ~/.local/share/seedlab/runs.sqlite)");
   run->add_option("--engine", ro->engine, "DEM engine: seedlab (ours, default) or liggghts (LIGGGHTS 3.8 via mpirun)");
   run->add_option("--np", ro->liggghts.np, "MPI ranks of --engine liggghts (mpirun -np)");

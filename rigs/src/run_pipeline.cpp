@@ -48,13 +48,43 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
     }
   }
   std::error_code ec;
-  // A finished run is never overwritten by accident: its files and its store record would no
-  // longer agree.
+  // A finished run is never overwritten: the folder that holds it is renamed to DIR.run-N (N its
+  // run id, or the first free number), and its store record follows it, so that its files and
+  // its record still agree. The new run then gets DIR.
   if (!req.replace && fs::exists(req.outDir / "result.json", ec)) {
-    out.message = fmt::format("output folder '{}' already holds a finished run (result.json): choose another folder, or "
-                              "replace that run on purpose (seedlab run --force)",
-                              req.outDir.string());
-    return out;
+    const std::string recorded = fs::absolute(req.outDir).string();  // as begin() below records it
+    const fs::path dir = fs::absolute(req.outDir).lexically_normal();
+    const fs::path here = dir.filename().empty() ? dir.parent_path() : dir;
+    std::int64_t id = 0;
+    if (req.store)
+      if (auto runs = req.store->list(); runs)
+        for (const auto& r : *runs)
+          if ((r.outDir == recorded || r.outDir == here.string()) && r.effectiveStatus() == store::RunStatus::Done) {
+            id = r.id;
+            break;  // newest first
+          }
+    fs::path archive;
+    for (std::int64_t n = id > 0 ? id : 1;; ++n) {
+      archive = here.parent_path() / fmt::format("{}.run-{}", here.filename().string(), n);
+      if (!fs::exists(archive, ec)) break;
+    }
+    fs::rename(here, archive, ec);
+    if (ec) {
+      out.message = fmt::format("output folder '{}' holds a finished run that could not be moved to '{}': {}",
+                                req.outDir.string(), archive.string(), ec.message());
+      return out;
+    }
+    if (req.store)
+      for (const auto& from : {recorded, here.string()}) {
+        if (auto moved = req.store->relocate(from, archive.string()); !moved) {
+          out.message = fmt::format("moved the finished run in '{}' to '{}', but its record was not updated: {}",
+                                    req.outDir.string(), archive.string(), moved.error());
+          return out;
+        }
+        if (recorded == here.string()) break;
+      }
+    out.archived = archive;
+    if (req.progress) req.progress->note(fmt::format("the finished run in {} was moved to {}", req.outDir.string(), archive.string()));
   }
   fs::create_directories(req.outDir, ec);
   if (ec) {

@@ -227,6 +227,35 @@ std::expected<void, std::string> RunStore::finish(std::int64_t id, RunStatus sta
   return {};
 }
 
+std::expected<int, std::string> RunStore::relocate(const std::string& from, const std::string& to) {
+  auto all = list();
+  if (!all) return std::unexpected(all.error());
+  if (auto r = mImpl->exec("BEGIN IMMEDIATE"); !r) return std::unexpected(r.error());
+  int moved = 0;
+  for (const auto& rec : *all) {
+    if (rec.outDir != from) continue;
+    std::vector<std::string> files;
+    for (const auto& f : rec.files)
+      files.push_back(f.rfind(from + "/", 0) == 0 ? to + f.substr(from.size()) : f);
+    Statement st(mImpl->db, "UPDATE runs SET out_dir=?, files=? WHERE id=?");
+    if (!st.ok()) {
+      (void)mImpl->exec("ROLLBACK");
+      return std::unexpected(sqliteError(mImpl->db, "prepare relocate"));
+    }
+    st.bind(1, to);
+    st.bind(2, nlohmann::json(files).dump());
+    st.bind(3, rec.id);
+    if (st.step() != SQLITE_DONE) {
+      auto e = sqliteError(mImpl->db, "relocate run");
+      (void)mImpl->exec("ROLLBACK");
+      return std::unexpected(e);
+    }
+    ++moved;
+  }
+  if (auto r = mImpl->exec("COMMIT"); !r) return std::unexpected(r.error());
+  return moved;
+}
+
 namespace {
 const char* const cSelect =
     "SELECT id, rig, params, seed, code_version, started_at, ended_at, status, measured, files, out_dir, "

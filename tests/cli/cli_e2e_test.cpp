@@ -174,19 +174,21 @@ TEST_CASE("a run writes config, result, PNG and MP4 and records itself", "[cli][
   CHECK(runs->front().status == dem::store::RunStatus::Done);
   CHECK(runs->front().measured["quantity"] == "restitution");
 
-  // The folder now holds a finished run: another run into it is refused before anything is
-  // written or recorded, unless --force says to replace it.
+  // The folder now holds a finished run: another run into it moves that run, whole, to DIR.run-1
+  // (its run id) and its store record with it, then writes its own.
   const std::string before = readText(dir / "result.json");
   auto again = runSeedlab("run sphere_drop --no-video --set drop.restitution=0.3 --out " + dir.string() + " --store " + db);
   INFO(again.text);
-  CHECK(again.code != 0);
-  CHECK_THAT(again.text, Catch::Contains("already holds a finished run") && Catch::Contains("--force"));
-  CHECK(readText(dir / "result.json") == before);
-  CHECK(store->list()->size() == 1);
-  auto forced = runSeedlab("run sphere_drop --no-video --force --set drop.restitution=0.3 --out " + dir.string() + " --store " + db);
-  INFO(forced.text);
-  CHECK(forced.code == 0);
+  REQUIRE(again.code == 0);
+  const fs::path archive = dir.string() + ".run-1";
+  CHECK_THAT(again.text, Catch::Contains(archive.string()));
+  CHECK(readText(archive / "result.json") == before);
   CHECK(readJson(dir / "result.json")["params"]["drop.restitution"] == 0.3);
+  auto first = store->get(1);
+  REQUIRE(first);
+  CHECK(first->outDir == fs::absolute(archive).string());
+  for (const auto& f : first->files) CHECK(fs::exists(f));
+  CHECK(store->list()->size() == 2);
 }
 
 TEST_CASE("SIGINT and SIGKILL never leave a run marked done; the next run works", "[cli][slow]") {

@@ -228,3 +228,28 @@ TEST_CASE("threads that open a new store at the same moment all get it", "[store
     CHECK(st->list()->size() == static_cast<std::size_t>(cThreads));
   }
 }
+
+TEST_CASE("relocate moves the records of a renamed run folder, and only those", "[store]") {
+  auto path = tempDb("relocate.sqlite");
+  auto st = dem::store::RunStore::open(path.string());
+  REQUIRE(st);
+  auto add = [&](const std::string& dir, std::vector<std::string> files) {
+    auto id = st->begin({.rig = "sphere_drop", .params = nlohmann::json::object(), .seed = 1, .codeVersion = "t", .outDir = dir,
+                         .campaign = "", .pointKey = ""});
+    REQUIRE(id);
+    REQUIRE(st->finish(*id, dem::store::RunStatus::Done, nlohmann::json::object(), files));
+    return *id;
+  };
+  const auto a = add("/x/out", {"/x/out/result.json", "/elsewhere/log.txt"});
+  const auto b = add("/x/outer", {"/x/outer/result.json"});  // a name that starts like the moved one
+  auto moved = st->relocate("/x/out", "/x/out.run-1");
+  REQUIRE(moved);
+  CHECK(*moved == 1);
+  auto ra = st->get(a), rb = st->get(b);
+  REQUIRE(ra);
+  REQUIRE(rb);
+  CHECK(ra->outDir == "/x/out.run-1");
+  CHECK(ra->files == std::vector<std::string>{"/x/out.run-1/result.json", "/elsewhere/log.txt"});
+  CHECK(rb->outDir == "/x/outer");
+  CHECK(rb->files == std::vector<std::string>{"/x/outer/result.json"});
+}

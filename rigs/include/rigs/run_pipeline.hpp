@@ -24,8 +24,8 @@ namespace dem::rigs {
 struct RunRequest {
   std::string rigName;                       ///< registry name
   ParamSet params;                           ///< resolved against the rig's schema
-  std::filesystem::path outDir;              ///< created if missing; one that holds a finished run (result.json) is refused unless `replace`
-  bool replace = false;                      ///< replace the finished run in outDir (its files are overwritten; its store record stays)
+  std::filesystem::path outDir;              ///< created if missing; a finished run in it (result.json) is moved to outDir.run-N first, unless `replace`
+  bool replace = false;                      ///< write over a finished run in outDir instead (campaign folders, whose runs have the same settings; demos)
   std::filesystem::path dataDir;
   store::RunStore* store = nullptr;          ///< null = not recorded
   std::string campaign, pointKey;            ///< campaign bookkeeping (empty for a lone run)
@@ -41,6 +41,7 @@ struct RunOutcome {
   std::optional<RigResult> result;           ///< set when Done
   std::string message;                       ///< error / interruption message
   bool refused = false;                      ///< Rig::check() refused the settings: no folder, no record
+  std::filesystem::path archived;            ///< where the finished run that was in outDir went (empty: there was none)
 };
 
 /// Runs the rig and records it. Never throws; errors come back in RunOutcome::message.

@@ -85,6 +85,9 @@ class RunStore {
                                           const nlohmann::json& measured,
                                           const std::vector<std::string>& files,
                                           const std::string& message = {});
+  /// The runs recorded in folder `from` now live in `to` (the folder was renamed): their out_dir
+  /// and the paths of their files under `from` are rewritten (one transaction); returns how many.
+  std::expected<int, std::string> relocate(const std::string& from, const std::string& to);
   /// Runs matching the filter, newest first.
   std::expected<std::vector<RunRecord>, std::string> list(const RunFilter& filter = {}) const;
   /// One run by id.
