@@ -8,9 +8,11 @@
 #include <fstream>
 #include <functional>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "calib/design_generators.hpp"
 #include "calib/optimiser.hpp"
@@ -43,6 +45,9 @@ std::uint64_t fnv1a(const std::string& s) {
   }
   return h;
 }
+
+/// Seconds between the campaign's lines while its runs are in progress.
+constexpr int cHeartbeatSeconds = 30;
 
 /// A campaign run's folder under runs/: its point key and 8 hex digits of the build that ran it.
 std::string runFolder(const std::string& pointKey, const std::string& codeVersion) {
@@ -178,6 +183,7 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
   std::atomic<int> finished{0};
   std::mutex mutex;
   std::string storeError;
+  std::set<std::string> running;  // the runs in progress (guarded by mutex)
   auto worker = [&] {
     auto own = store::RunStore::open(opt.storePath.string());
     if (!own) {
@@ -190,6 +196,11 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
       std::size_t n = next.fetch_add(1);
       if (n >= todo.size()) return;
       Job& job = jobs[todo[n]];
+      const std::string label = fmt::format("point {} rep {}", job.point.index + 1, job.point.replicate + 1);
+      {
+        std::lock_guard lock(mutex);
+        running.insert(label);
+      }
       rigs::RunRequest req{.rigName = plan.rig,
                            .params = job.params,
                            // The full key and the build: a folder holds the run of these exact
@@ -207,6 +218,7 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
                            .stop = opt.stop};
       auto out = rigs::executeRun(req);
       std::lock_guard lock(mutex);
+      running.erase(label);
       job.point.runId = out.runId;
       if (out.status == store::RunStatus::Done) {
         job.point.response = plan.response == "truth" ? out.result->truth.mean() : out.result->instrument.mean();
@@ -230,7 +242,24 @@ std::expected<CampaignResult, std::string> runCampaign(const CampaignPlan& plan,
   };
   std::vector<std::thread> pool;
   for (int w = 0; w < workers; ++w) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  {
+    // A line every 30 s while runs are in progress: a run of the shear box takes minutes, and
+    // the per-run lines only come when one finishes.
+    std::jthread heartbeat([&](std::stop_token stop) {
+      auto last = std::chrono::steady_clock::now();
+      while (!stop.stop_requested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        if (std::chrono::steady_clock::now() - last < std::chrono::seconds(cHeartbeatSeconds)) continue;
+        last = std::chrono::steady_clock::now();
+        std::lock_guard lock(mutex);
+        if (running.empty()) continue;
+        const double wall = std::chrono::duration<double>(last - t0).count();
+        progress.note(fmt::format("[campaign {}] {}/{} runs done, running: {} ({:.0f} s)", plan.name, result.ran + result.reused,
+                                  jobs.size(), fmt::join(running, ", "), wall));
+      }
+    });
+    for (auto& t : pool) t.join();
+  }
   result.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!storeError.empty()) return std::unexpected(storeError);
   for (auto& j : jobs) result.points.push_back(j.point);
