@@ -226,14 +226,21 @@ void loadCache(Memo& m, const RigSimulatorOptions& o) {
                           j.contains(k) ? j[k].dump() : "nothing", v.dump()));
       return;
     }
-  for (const auto& r : j["runs"]) {
-    RunKey key{r.at("rig").get<std::string>(), r.at("settings").get<std::string>(), r.at("seed").get<std::uint64_t>(),
-               r.at("reps").get<int>()};
-    Cached c;
-    for (const auto& v : r.at("values")) c.values.push_back(v.is_null() ? std::nan("") : v.get<double>());
-    c.quantity = r.at("quantity").get<std::string>();
-    c.unit = r.at("unit").get<std::string>();
-    m.cache.emplace(std::move(key), std::move(c));
+  std::size_t entry = 0;
+  try {
+    for (const auto& r : j["runs"]) {
+      RunKey key{r.at("rig").get<std::string>(), r.at("settings").get<std::string>(), r.at("seed").get<std::uint64_t>(),
+                 r.at("reps").get<int>()};
+      Cached c;
+      for (const auto& v : r.at("values")) c.values.push_back(v.is_null() ? std::nan("") : v.get<double>());
+      c.quantity = r.at("quantity").get<std::string>();
+      c.unit = r.at("unit").get<std::string>();
+      m.cache.emplace(std::move(key), std::move(c));
+      ++entry;
+    }
+  } catch (const std::exception& e) {
+    throw std::runtime_error(fmt::format("{}: runs[{}] is not a rig run ({}); move the file away to start afresh",
+                                         m.file.string(), entry, e.what()));
   }
   m.saved = m.cache.size();
   if (o.log) o.log(fmt::format("  resumed {} finished rig runs from {}", m.saved, m.file.string()));

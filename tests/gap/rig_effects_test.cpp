@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <set>
 
@@ -412,5 +413,15 @@ TEST_CASE("rig simulator cache file: a second simulator resumes the finished run
   opt.codeVersion = "another build";
   (void)makeRigSimulator(cat, opt, s3)(blind, {ramp}, 1);
   CHECK(s3->runs > 0);
+  // A damaged file is named, with the entry that is wrong.
+  {
+    std::ifstream in(opt.cacheFile);
+    auto j = nlohmann::json::parse(in);
+    in.close();
+    REQUIRE(!j["runs"].empty());
+    j["runs"][0].erase("values");
+    std::ofstream(opt.cacheFile) << j.dump();
+  }
+  CHECK_THROWS_WITH(makeRigSimulator(cat, opt), Catch::Contains(opt.cacheFile.string()) && Catch::Contains("runs[0]"));
   std::filesystem::remove_all(dir);
 }
