@@ -4,6 +4,8 @@ namespace dem {
 
 void PairList::buildIndex(std::size_t sphereCount) {
   owner.clear();
+  sphereCut.clear();
+  pairCut.clear();
   ownerRanges = 0;
   rowStart.assign(sphereCount + 1, 0);
   colStart.assign(sphereCount + 1, 0);

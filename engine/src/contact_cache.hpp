@@ -30,6 +30,11 @@ struct PairList {
   /// (computeContactForces): the range that holds every pair of the sphere, -1 = a boundary
   /// sphere with pairs in several ranges. Computed on first use; buildIndex() clears it.
   std::vector<std::int16_t> owner;
+  /// The ranges, cut at rows of about equal work (computeContactForces): range t holds the pairs
+  /// [pairCut[t], pairCut[t + 1]), the rows of the spheres [sphereCut[t], sphereCut[t + 1])
+  /// (ownerRanges + 1 entries each). Each thread zeroes, walks the wall entries of and
+  /// integrates the spheres of its own range, so that what it writes stays in its core's cache.
+  std::vector<std::int32_t> sphereCut, pairCut;
   int ownerRanges = 0;
   std::size_t size() const { return first.size(); }
   void buildIndex(std::size_t sphereCount);

@@ -561,22 +561,48 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
   return oneLaw ? pairRangeT<true, false>(w, rs, k0, k1, sink, ev) : pairRangeT<false, false>(w, rs, k0, k1, sink, ev);
 }
 
-/// PairList::owner for `ranges` contiguous pair ranges [np t / ranges, np (t + 1) / ranges).
-void updatePairOwners(PairList& pl, std::size_t ns, int ranges) {
+/// The work of a thread's range, in units of one pair that the filter tests, as profiled on the
+/// settle bed (10k spheres, one thread): a touching pair costs 1.4 more (the kernel and the
+/// scatter), a sphere 2.4 (its integration, zeroing and row), a wall entry 5.7.
+constexpr std::uint64_t cCostPair = 10, cCostTouching = 14, cCostSphere = 24, cCostWallEntry = 57;
+
+/// Cuts the list into `ranges` ranges of whole rows of about equal work (the cost constants
+/// above; `active`: the pairs' history states, touching = bit 0; `wallRow`: the wall entries of
+/// each sphere, or null), then sets PairList::owner, sphereCut and pairCut.
+void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8_t* active, const std::int32_t* wallRow) {
   if (pl.ownerRanges == ranges && pl.owner.size() == ns) return;
-  const std::size_t np = pl.size();
-  std::vector<std::size_t> bound(static_cast<std::size_t>(ranges) + 1);
-  for (std::size_t t = 0; t <= static_cast<std::size_t>(ranges); ++t) bound[t] = np * t / static_cast<std::size_t>(ranges);
+  const auto nr = static_cast<std::size_t>(ranges);
+  auto rowCost = [&](std::size_t i) {
+    std::uint64_t c = cCostSphere;
+    for (auto k = static_cast<std::size_t>(pl.rowStart[i]); k < static_cast<std::size_t>(pl.rowStart[i + 1]); ++k)
+      c += cCostPair + ((active[k] & 1) != 0 ? cCostTouching : 0);
+    if (wallRow) c += cCostWallEntry * static_cast<std::uint64_t>(wallRow[i + 1] - wallRow[i]);
+    return c;
+  };
+  std::uint64_t total = 0;
+  for (std::size_t i = 0; i < ns; ++i) total += rowCost(i);
+  pl.sphereCut.assign(nr + 1, static_cast<std::int32_t>(ns));
+  pl.sphereCut[0] = 0;
+  std::uint64_t sum = 0;
+  std::size_t t = 1;
+  for (std::size_t i = 0; i < ns && t < nr; ++i) {
+    // Row i starts range t once the rows before it hold t / ranges of the work.
+    while (t < nr && sum * nr >= total * t) pl.sphereCut[t++] = static_cast<std::int32_t>(i);
+    sum += rowCost(i);
+  }
+  pl.pairCut.resize(nr + 1);
+  for (std::size_t r = 0; r <= nr; ++r) pl.pairCut[r] = pl.rowStart[static_cast<std::size_t>(pl.sphereCut[r])];
+  const std::vector<std::int32_t>& bound = pl.pairCut;
   pl.owner.assign(ns, -1);
   for (std::size_t si = 0; si < ns; ++si) {
     const auto r0 = static_cast<std::size_t>(pl.rowStart[si]), r1 = static_cast<std::size_t>(pl.rowStart[si + 1]);
     const auto c0 = static_cast<std::size_t>(pl.colStart[si]), c1 = static_cast<std::size_t>(pl.colStart[si + 1]);
     if (r0 == r1 && c0 == c1) continue;
     // colPair is ascending and every pair with si as j comes before those with si as i.
-    const std::size_t kMin = c0 < c1 ? static_cast<std::size_t>(pl.colPair[c0]) : r0;
-    const std::size_t kMax = r0 < r1 ? r1 - 1 : static_cast<std::size_t>(pl.colPair[c1 - 1]);
-    const auto t = static_cast<std::size_t>(std::upper_bound(bound.begin(), bound.end(), kMin) - bound.begin()) - 1;
-    if (kMax < bound[t + 1]) pl.owner[si] = static_cast<std::int16_t>(t);
+    const auto kMin = static_cast<std::int32_t>(c0 < c1 ? static_cast<std::size_t>(pl.colPair[c0]) : r0);
+    const auto kMax = static_cast<std::int32_t>(r0 < r1 ? r1 - 1 : static_cast<std::size_t>(pl.colPair[c1 - 1]));
+    const auto r = static_cast<std::size_t>(std::upper_bound(bound.begin(), bound.end(), kMin) - bound.begin()) - 1;
+    if (kMax < bound[r + 1]) pl.owner[si] = static_cast<std::int16_t>(r);
   }
   pl.ownerRanges = ranges;
 }
@@ -616,7 +642,9 @@ void computeContactForces(WorldImpl& w) {
   auto liveSphere = [&](std::size_t idx) { return w.liveAll ? idx : static_cast<std::size_t>(w.liveSpheres[idx]); };
   constexpr std::size_t cMinPairsPerRange = 128;  // below this, one range (the tests' small beds still split)
   const int ranges = nt > 1 && np >= cMinPairsPerRange * static_cast<std::size_t>(nt) ? nt : 1;
-  if (ranges > 1) updatePairOwners(w.pairs, ns, ranges);
+  if (ranges > 1)
+    updatePairOwners(w.pairs, ns, ranges, w.history.state.data(),
+                     nwp > 0 && w.wallPairs.rowStart.size() == ns + 1 ? w.wallPairs.rowStart.data() : nullptr);
   const std::int16_t* owner = ranges > 1 ? w.pairs.owner.data() : nullptr;
   w.boundary.resize(static_cast<std::size_t>(ranges));
   std::vector<std::vector<ContactEvent>> wallEvents;
@@ -624,26 +652,43 @@ void computeContactForces(WorldImpl& w) {
   std::vector<int> wallCount(nwp, 0);
   std::atomic<int> rangesDone{0};
   // One parallel region: the forces are zeroed, then each thread takes its pair range and goes on
-  // to the wall entries without waiting; the entries are handed out in dynamic chunks (256: smaller
-  // chunks share more cache lines between the threads and cost more than they balance), so the
-  // thread whose pairs took longer takes fewer entries. Every result goes to a slot of its own
-  // (sphere of an owned range, held contribution, wall entry), so the bits do not depend on who
-  // computes what.
+  // to the wall entries without waiting: those of its range's spheres when the list is cut (the
+  // cut balances pairs, contacts and entries together), else dealt out in dynamic chunks of 256.
+  // Every result goes to a slot of its own (sphere of an owned range, held contribution, wall
+  // entry), so the bits do not depend on who computes what.
   const bool parallel = nt > 1 && (ranges > 1 || nLive > 4096 || nwp > 256);
   const bool largeBed = w.largeBed();
   constexpr std::size_t cPrefetchEntries = 4;
+  // By range: each thread zeroes, and takes the wall entries of, the spheres of its own pair range
+  // (PairList::sphereCut), the ones whose forces it adds and whose bodies it integrates
+  // (integrateFirstHalf()'s bodyCut), so that their cache lines stay with one core. Cores on two
+  // dies hand a line over in about 350 ns: with the entries dealt out dynamically, an entry's
+  // history and sphere went to either thread from step to step, and the two threads' wall passes
+  // together cost 2.8 times one thread's (perf, settle bed of 10k spheres).
+  const std::int32_t* cut = ranges > 1 ? w.pairs.sphereCut.data() : nullptr;
+  const std::int32_t* wallRow = nwp > 0 && w.wallPairs.rowStart.size() == ns + 1 ? w.wallPairs.rowStart.data() : nullptr;
+  const bool zeroByRange = cut && w.liveAll, wallsByRange = cut && wallRow;
 #pragma omp parallel num_threads(nt) if (parallel) reduction(+ : active)
   {
+    if (zeroByRange) {
+#pragma omp for schedule(static, 1)
+      for (int t = 0; t < ranges; ++t) {
+        const auto k0 = static_cast<std::size_t>(cut[t]), k1 = static_cast<std::size_t>(cut[t + 1]);
+        std::fill(s.force.begin() + static_cast<std::ptrdiff_t>(k0), s.force.begin() + static_cast<std::ptrdiff_t>(k1), Vec3::Zero());
+        std::fill(s.torque.begin() + static_cast<std::ptrdiff_t>(k0), s.torque.begin() + static_cast<std::ptrdiff_t>(k1), Vec3::Zero());
+      }
+    } else {
 #pragma omp for schedule(static)
-    for (std::int64_t idx = 0; idx < static_cast<std::int64_t>(nLive); ++idx) {
-      const std::size_t k = liveSphere(static_cast<std::size_t>(idx));
-      s.force[k].setZero();
-      s.torque[k].setZero();
+      for (std::int64_t idx = 0; idx < static_cast<std::int64_t>(nLive); ++idx) {
+        const std::size_t k = liveSphere(static_cast<std::size_t>(idx));
+        s.force[k].setZero();
+        s.torque[k].setZero();
+      }
     }
 #pragma omp for schedule(static, 1) nowait
     for (int t = 0; t < ranges; ++t) {
-      const std::size_t r0 = np * static_cast<std::size_t>(t) / static_cast<std::size_t>(ranges);
-      const std::size_t r1 = np * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(ranges);
+      const std::size_t r0 = ranges > 1 ? static_cast<std::size_t>(w.pairs.pairCut[static_cast<std::size_t>(t)]) : 0;
+      const std::size_t r1 = ranges > 1 ? static_cast<std::size_t>(w.pairs.pairCut[static_cast<std::size_t>(t) + 1]) : np;
       std::vector<Contribution>& held = w.boundary[static_cast<std::size_t>(t)];
       held.clear();
       // The columns as raw doubles, captured by value: Eigen's vector stores may alias anything,
@@ -721,9 +766,7 @@ void computeContactForces(WorldImpl& w) {
       }
       wb.lanes = 0;
     };
-#pragma omp for schedule(dynamic, 256) nowait
-    for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) {
-      const auto e = static_cast<std::size_t>(ee);
+    auto wallEntry = [&](const std::size_t e) {
       if (largeBed && e + cPrefetchEntries < nwp) {
         // Large beds: the history slots and the sphere of an entry a few ahead (the entries
         // are sparse in the sphere columns, and the slots span several cache lines).
@@ -737,28 +780,42 @@ void computeContactForces(WorldImpl& w) {
       WallResult r2;
       // Zeroed first: a flush inside sphereWall may already add this entry's first contacts.
       w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
-      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) continue;  // wallCount[e] stays 0
+      if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) return;  // wallCount[e] stays 0
       sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]), w.wallHistory[e], dt,
                  invDt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e), &wb, e, flushWalls);
-      if (r2.batched) continue;
+      if (r2.batched) return;
       w.wallForces.force[e] = r2.force;
       w.wallForces.torque[e] = r2.torque;
       w.wallForces.wallTorque[e] = r2.wallTorque;
       wallCount[e] = r2.contacts;
+    };
+    if (wallsByRange) {
+#pragma omp for schedule(static, 1) nowait
+      for (int t = 0; t < ranges; ++t)
+        for (auto e = static_cast<std::size_t>(wallRow[cut[t]]); e < static_cast<std::size_t>(wallRow[cut[t + 1]]); ++e) wallEntry(e);
+    } else {
+#pragma omp for schedule(dynamic, 256) nowait
+      for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) wallEntry(static_cast<std::size_t>(ee));
     }
     flushWalls();
   }
   for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
 
   // Wall contacts, after the pairs (the order of the sums is fixed).
-#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1 && nLive > 4096)
-  for (std::int64_t ss = 0; ss < static_cast<std::int64_t>(nLive); ++ss) {
-    const auto si = liveSphere(static_cast<std::size_t>(ss));
+  auto addWallEntries = [&](const std::size_t si) {
     for (auto e = static_cast<std::size_t>(w.wallPairs.rowStart[si]); e < static_cast<std::size_t>(w.wallPairs.rowStart[si + 1]); ++e) {
       if (wallCount[e] == 0) continue;
       s.force[si] += w.wallForces.force[e];
       s.torque[si] += w.wallForces.torque[e];
     }
+  };
+  if (zeroByRange && nLive > 4096) {
+#pragma omp parallel for schedule(static, 1) num_threads(nt)
+    for (int t = 0; t < ranges; ++t)
+      for (auto si = static_cast<std::size_t>(cut[t]); si < static_cast<std::size_t>(cut[t + 1]); ++si) addWallEntries(si);
+  } else {
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1 && nLive > 4096)
+    for (std::int64_t ss = 0; ss < static_cast<std::int64_t>(nLive); ++ss) addWallEntries(liveSphere(static_cast<std::size_t>(ss)));
   }
   if (record) {
     for (std::size_t k = 0; k < np; ++k)

@@ -480,29 +480,45 @@ bool forClumpLanes(const BodyStore& b, const std::vector<Kept>& kept, Kernel&& k
 /// Runs f(k0, m, lone, kept) for every chunk of bodies [k0, k0 + m), the chunks spread over the
 /// threads; lone and kept as keepOthers() leaves them, or lone null and kept the moving bodies
 /// (listOthers()) for a chunk without lone moving spheres. Returns whether every call returned true.
+/// bodyCut: as integrateFirstHalf().
 template <class F>
-bool forChunks(const BodyStore& b, const SphereStore& s, int threads, F&& f) {
+bool forChunks(const BodyStore& b, const SphereStore& s, int threads, const std::int32_t* bodyCut, F&& f) {
   const std::size_t n = b.size();
   const auto chunks = static_cast<std::int64_t>((n + cLoneChunk - 1) / cLoneChunk);
-  int bad = 0;
-#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (n > 4096) reduction(| : bad)
-  for (std::int64_t c = 0; c < chunks; ++c) {
+  auto chunk = [&](std::int64_t c) {
     const std::size_t k0 = static_cast<std::size_t>(c) * cLoneChunk;
     const int m = static_cast<int>(std::min<std::size_t>(cLoneChunk, n - k0));
     alignas(64) double lone[cLoneChunk];
     thread_local std::vector<Kept> kept;
     const bool kernels = keepOthers(b, s, k0, m, lone, kept);
     if (!kernels) listOthers(b, k0, m, kept);
-    if (!f(k0, m, kernels ? lone : nullptr, kept)) bad = 1;
+    return f(k0, m, kernels ? lone : nullptr, kept);
+  };
+  int bad = 0;
+  const int nt = std::max(1, threads);
+  if (bodyCut && nt > 1 && n > 4096) {
+    // Each chunk goes to the thread whose range holds the chunk's first body.
+    auto startChunk = [&](int t) {
+      return t == 0 ? std::int64_t{0} : t == nt ? chunks : std::min<std::int64_t>(chunks, (bodyCut[t] + cLoneChunk - 1) / cLoneChunk);
+    };
+#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(| : bad)
+    for (int t = 0; t < nt; ++t)
+      for (std::int64_t c = startChunk(t); c < std::max(startChunk(t), startChunk(t + 1)); ++c)
+        if (!chunk(c)) bad = 1;
+    return bad == 0;
   }
+#pragma omp parallel for schedule(static) num_threads(nt) if (n > 4096) reduction(| : bad)
+  for (std::int64_t c = 0; c < chunks; ++c)
+    if (!chunk(c)) bad = 1;
   return bad == 0;
 }
 
 }  // namespace
 
-bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, bool pendingKick, double maxSpeed, bool streamRecords) {
+bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, bool pendingKick, double maxSpeed, bool streamRecords,
+                        const std::int32_t* bodyCut) {
   const double v2max = maxSpeed * maxSpeed;
-  return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
+  return forChunks(b, s, threads, bodyCut, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
     bool ok = true;
     if (lone) {
       const bool contiguous = isContiguous(b, k0, m, kept);
@@ -528,9 +544,9 @@ bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, 
   });
 }
 
-bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, double maxSpeed) {
+bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, double maxSpeed, const std::int32_t* bodyCut) {
   const double v2max = maxSpeed * maxSpeed;
-  return forChunks(b, s, threads, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
+  return forChunks(b, s, threads, bodyCut, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
     bool ok = true;
     if (lone) {
       const double* SI = isContiguous(b, k0, m, kept) ? s.inertia.data() + b.firstSphere[k0] : nullptr;

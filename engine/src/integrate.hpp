@@ -14,11 +14,15 @@ namespace dem {
 /// streamRecords: a bed larger than the cache (WorldSettings::prefetchSpheres): the lone spheres'
 /// motion records are written with non-temporal stores, which skip reading the old lines (the
 /// contact pass reads them back from memory anyway). The same bits either way.
+/// bodyCut (threads + 1 entries, or null): thread t takes the chunks of bodies that start in
+/// [bodyCut[t], bodyCut[t + 1]), the bodies of the spheres whose forces it adds in the contact
+/// pass (PairList::sphereCut); null: the chunks are split evenly. The same bits either way.
 bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, bool pendingKick = false,
-                        double maxSpeed = 0.0, bool streamRecords = false);
+                        double maxSpeed = 0.0, bool streamRecords = false, const std::int32_t* bodyCut = nullptr);
 /// Second half kick: V += dt/2 (F/m + g); L += dt/2 T; omega from L. Returns false if any
 /// moving body has a non-finite velocity or angular momentum or a speed above maxSpeed (m/s).
-bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, double maxSpeed);
+bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, double maxSpeed,
+                         const std::int32_t* bodyCut = nullptr);
 /// The element spheres of body k follow it.
 void moveBodySpheres(const BodyStore& b, SphereStore& s, std::size_t k);
 /// Element spheres follow their bodies: position, velocity, omega, comOffset.

@@ -492,11 +492,20 @@ bool needsRebuild(WorldImpl& w) {
   updateLiveSets(w);
   const std::size_t n = w.movingAll ? w.spheres.size() : w.movingSpheres.size();
   const int nt = std::max(1, w.settings.threads);
-  // A max is exact in any order: the same answer for every thread count.
+  // A max is exact in any order: the same answer for every thread count. Each thread reads the
+  // spheres of its own pair range when the list is cut (PairList::sphereCut), the ones it has just
+  // moved.
+  auto moved = [&](std::size_t k) { return (w.spheres.position[k] - w.positionAtBuild[k]).squaredNorm(); };
+  const auto& cut = w.pairs.sphereCut;
+  if (w.movingAll && nt > 1 && n > 4096 && w.pairs.ownerRanges == nt && cut.size() == static_cast<std::size_t>(nt) + 1) {
+#pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(max : maxD2)
+    for (int t = 0; t < nt; ++t)
+      for (auto k = static_cast<std::size_t>(cut[static_cast<std::size_t>(t)]); k < static_cast<std::size_t>(cut[static_cast<std::size_t>(t) + 1]); ++k)
+        maxD2 = std::max(maxD2, moved(k));
+  } else {
 #pragma omp parallel for schedule(static) num_threads(nt) reduction(max : maxD2) if (nt > 1 && n > 4096)
-  for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk) {
-    const auto k = w.movingAll ? static_cast<std::size_t>(kk) : static_cast<std::size_t>(w.movingSpheres[static_cast<std::size_t>(kk)]);
-    maxD2 = std::max(maxD2, (w.spheres.position[k] - w.positionAtBuild[k]).squaredNorm());
+    for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk)
+      maxD2 = std::max(maxD2, moved(w.movingAll ? static_cast<std::size_t>(kk) : static_cast<std::size_t>(w.movingSpheres[static_cast<std::size_t>(kk)])));
   }
   const double ds = std::sqrt(maxD2);
   if (ds > half) return true;
@@ -571,6 +580,26 @@ std::expected<void, std::string> World::setTimeStep(double dt) {
   return {};
 }
 
+namespace {
+
+/// The bodies of the spheres that each thread's pair range owns (PairList::sphereCut), for the
+/// integration to take the same split; null until a contact pass has cut the current list.
+const std::int32_t* threadBodyCut(WorldImpl& w) {
+  const int nt = w.settings.threads;
+  const auto& cut = w.pairs.sphereCut;
+  if (nt < 2 || w.pairs.ownerRanges != nt || cut.size() != static_cast<std::size_t>(nt) + 1) return nullptr;
+  const auto ns = w.spheres.size();
+  const auto nb = static_cast<std::int32_t>(w.bodies.size());
+  w.bodyCut.resize(cut.size());
+  for (std::size_t t = 0; t < cut.size(); ++t) {
+    const auto c = static_cast<std::size_t>(cut[t]);
+    w.bodyCut[t] = t == 0 ? 0 : c < ns && t + 1 < cut.size() ? w.spheres.body[c] : nb;
+  }
+  return w.bodyCut.data();
+}
+
+}  // namespace
+
 std::expected<void, StepError> World::step() { return stepOnce(false); }
 
 std::expected<void, StepError> World::stepOnce(bool deferKick) {
@@ -598,7 +627,8 @@ std::expected<void, StepError> World::stepOnce(bool deferKick) {
 
   auto t0 = Clock::now();
   const bool pending = std::exchange(w.kickPending, false);
-  const bool placed = integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, pending, w.settings.runawaySpeed, w.largeBed());
+  const bool placed = integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, pending, w.settings.runawaySpeed, w.largeBed(),
+                                         threadBodyCut(w));
   moveKinematicBodies(w, w.time + dt);
   updateWalls(w, w.time + dt, dt);
   w.times.integrate += since(t0);
@@ -620,7 +650,7 @@ std::expected<void, StepError> World::stepOnce(bool deferKick) {
   if (deferKick && placed)
     w.kickPending = true;
   else
-    ok = integrateSecondHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, w.settings.runawaySpeed);
+    ok = integrateSecondHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, w.settings.runawaySpeed, threadBodyCut(w));
   w.times.integrate += since(t0);
   w.time += dt;
   ++w.stepCount;

@@ -82,8 +82,9 @@ namespace {
 
 /// 1280 lone spheres (five chunks of the integrator) falling into a 32 mm box and settling: body k
 /// is sphere k. `freeze`: some spheres on the floor are frozen; `large`: the large-bed paths
-/// (prefetch, streamed records) for this small bed; `skin` 0 = automatic.
-World loneBed(int threads, bool freeze, bool large, double skin = 0.0) {
+/// (prefetch, streamed records) for this small bed; `skin` 0 = automatic; `side`: spheres per
+/// row (8: the 1280 spheres; 16: 5120 in a 64 mm box).
+World loneBed(int threads, bool freeze, bool large, double skin = 0.0, int side = 8) {
   WorldSettings s;
   s.timeStep = 1e-5;
   s.threads = threads;
@@ -92,11 +93,11 @@ World loneBed(int threads, bool freeze, bool large, double skin = 0.0) {
   World w(s);
   const MaterialId id = w.addMaterial(materialE("soil", 6.552e6, 0.2, 1950));
   w.setInteraction(id, id, interaction(0.3, 0.5, 0.03));
-  verify::addBoxWalls(w, id, 0.032, false);
+  verify::addBoxWalls(w, id, 0.004 * side, false);
   verify::Lcg rnd{11};
   for (int k = 0; k < 20; ++k)
-    for (int j = 0; j < 8; ++j)
-      for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < side; ++j)
+      for (int i = 0; i < side; ++i) {
         const Vec3 x(0.002 + 0.004 * i + 0.0003 * rnd(), 0.002 + 0.004 * j + 0.0003 * rnd(), 0.0016 + 0.0034 * k);
         const BodyIndex b = w.addSphere(x, 0.0013 + 0.0003 * rnd(), id, Vec3(0, 0, -0.3 * rnd()));
         if (freeze && k == 0 && (i + 3 * j) % 5 == 0) w.setBodyFixed(b, true);  // on the floor
@@ -105,6 +106,23 @@ World loneBed(int threads, bool freeze, bool large, double skin = 0.0) {
 }
 
 }  // namespace
+
+TEST_CASE("A bed above the threads' size threshold gives the same bits on 2 threads as on 1", "[engine]") {
+  // 5120 spheres: above 4096, the zeroing, the wall entries, the sums of the wall forces, the
+  // integration and the rebuild test follow the cut of the pair ranges (PairList::sphereCut) on
+  // 2 threads, the even splits on 1.
+  std::vector<double> oneThread;
+  for (const int threads : {1, 2}) {
+    INFO(threads << " thread(s)");
+    World w = loneBed(threads, false, false, 0.0, 16);
+    REQUIRE(w.bodyCount() == 5120);
+    REQUIRE(w.steps(1500));
+    REQUIRE(w.phaseTimes().rebuilds > 2);
+    REQUIRE(w.activeContactCount() > 1000);
+    if (threads == 1) oneThread = stateWords(w);
+    else CHECK(sameBits(stateWords(w), oneThread));
+  }
+}
 
 TEST_CASE("steps(n) on a bed of lone spheres gives the bits of n calls of step(), on 1 and 2 threads", "[engine]") {
   // 1280 lone spheres (five chunks of the integrator) settling in a box: body k is sphere k, so
