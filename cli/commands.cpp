@@ -129,8 +129,9 @@ int runCommand(const RunOptions& o) {
       return cExitOk;
     }
     case store::RunStatus::Interrupted:
-      std::fprintf(stderr, "seedlab: run %lld interrupted; nothing was written to %s\n",
-                   static_cast<long long>(outcome.runId), outDir.string().c_str());
+      // The pipeline's message says whether finished sub-runs were kept to go on from.
+      std::fprintf(stderr, "seedlab: run %lld interrupted; no result was written to %s (%s)\n",
+                   static_cast<long long>(outcome.runId), outDir.string().c_str(), outcome.message.c_str());
       return cExitInterrupted;
     default:
       if (outcome.refused)  // a usage error: the settings, not the run

@@ -57,6 +57,7 @@
 #include "particles/soil_shapes.hpp"
 #include "rig_film.hpp"
 #include "rigs/instruments.hpp"
+#include "rigs/resume.hpp"
 #include "rigs/rig_common.hpp"
 
 namespace dem::rigs {
@@ -82,6 +83,47 @@ struct ShearRun {
   long long steps = 0;
   std::size_t escaped = 0;  // particles outside the rings at the end
 };
+
+/// A finished ShearRun as the record the resume folder keeps (rigs/resume.hpp). JSON numbers
+/// keep every bit of a double, so a resumed run reports what an uninterrupted one would.
+nlohmann::json shearRunJson(const ShearRun& r) {
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& c : r.curve) curve.push_back({c.displacement, c.tauInstrument, c.tauTruth, c.sigma, c.platenZ});
+  return {{"load", r.load}, {"replicate", r.replicate}, {"curve", curve}, {"peak_instrument", r.peakInstrument},
+          {"peak_truth", r.peakTruth}, {"peak_displacement", r.peakDisplacement}, {"sigma_mean", r.sigmaMean},
+          {"sigma_rms_deviation", r.sigmaRmsDeviation}, {"sigma_max_deviation", r.sigmaMaxDeviation},
+          {"sigma_max_settled_deviation", r.sigmaMaxSettledDeviation}, {"particles", r.particles},
+          {"sample_mass", r.sampleMass}, {"settle_time", r.settleTime}, {"consolidation_time", r.consolidationTime},
+          {"sample_height", r.sampleHeight}, {"wall_seconds", r.wallSeconds}, {"steps", r.steps}, {"escaped", r.escaped}};
+}
+
+/// The ShearRun of a kept record, or nothing if the record is not one (written by hand, cut).
+std::optional<ShearRun> shearRunFromJson(const nlohmann::json& j) {
+  try {
+    ShearRun r;
+    r.load = j.at("load").get<double>();
+    r.replicate = j.at("replicate").get<int>();
+    for (const auto& c : j.at("curve")) r.curve.push_back({c.at(0), c.at(1), c.at(2), c.at(3), c.at(4)});
+    r.peakInstrument = j.at("peak_instrument").get<double>();
+    r.peakTruth = j.at("peak_truth").get<double>();
+    r.peakDisplacement = j.at("peak_displacement").get<double>();
+    r.sigmaMean = j.at("sigma_mean").get<double>();
+    r.sigmaRmsDeviation = j.at("sigma_rms_deviation").get<double>();
+    r.sigmaMaxDeviation = j.at("sigma_max_deviation").get<double>();
+    r.sigmaMaxSettledDeviation = j.at("sigma_max_settled_deviation").get<double>();
+    r.particles = j.at("particles").get<std::size_t>();
+    r.sampleMass = j.at("sample_mass").get<double>();
+    r.settleTime = j.at("settle_time").get<double>();
+    r.consolidationTime = j.at("consolidation_time").get<double>();
+    r.sampleHeight = j.at("sample_height").get<double>();
+    r.wallSeconds = j.at("wall_seconds").get<double>();
+    r.steps = j.at("steps").get<long long>();
+    r.escaped = j.at("escaped").get<std::size_t>();
+    return r;
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
+}
 
 struct ShearSetup {
   double radius, height, speed, displacement, solidFraction, tauServo, servoMaxSpeed;
@@ -514,11 +556,51 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
   result.preset = preset;
   RigFilm film(ctx, "direct_shear");
   std::vector<ShearRun> runs;
+  // Each finished (load, replicate) is kept in the resume folder; a run started again after an
+  // interruption takes the kept ones instead of running them again. The filmed one is taken only
+  // with its film, and never while a teaching demo directs the film (it needs the frames).
+  const ResumeCache resume(ctx.resumeDir);
+  const std::vector<std::string> filmFiles = {"direct_shear.png", "direct_shear.mp4"};
   for (std::size_t li = 0; li < loads.size(); ++li)
     for (int rep = 0; rep < reps; ++rep) {
+      const bool filmed = li == 0 && rep == 0;
+      const std::string key = fmt::format("direct_shear-load{}-rep{}", li, rep);
+      std::optional<ShearRun> kept;
+      const auto record = resume.load(key);
+      if (record) kept = shearRunFromJson(*record);
+      if (kept && filmed) {
+        // The film files that the sub-run wrote, as its record lists them.
+        bool whole = !RigFilm::director() && record->contains("film_files") && record->at("film_files").is_array();
+        if (whole)
+          for (const auto& f : record->at("film_files"))
+            whole = whole && f.is_string() && resume.restoreFile(f.get<std::string>(), ctx.outDir / f.get<std::string>());
+        if (!whole) kept.reset();
+      }
+      if (kept) {
+        ctx.progress->note(fmt::format("direct_shear: {:.0f} kPa, replicate {}: kept from the interrupted run ({})", loads[li], rep + 1,
+                                       (ctx.resumeDir / (key + ".json")).string()));
+        runs.push_back(std::move(*kept));
+        continue;
+      }
       su.seed = baseSeed + static_cast<std::uint64_t>(rep);
-      auto r = shearOnce(ctx, su, *db, ws, *dt, loads[li] * 1e3, rep, li == 0 && rep == 0 ? &film : nullptr);
+      auto r = shearOnce(ctx, su, *db, ws, *dt, loads[li] * 1e3, rep, filmed ? &film : nullptr);
       if (!r) return std::unexpected(r.error());
+      // A sub-run that cannot be kept costs only the chance to resume from it.
+      nlohmann::json rec = shearRunJson(*r);
+      bool keep = true;
+      if (filmed) {
+        rec["film_files"] = nlohmann::json::array();
+        for (const auto& f : filmFiles) {
+          if (!keep || !std::filesystem::exists(ctx.outDir / f)) continue;
+          auto ok = resume.keepFile(ctx.outDir / f);
+          if (!ok) ctx.progress->note("direct_shear: " + ok.error());
+          keep = ok.has_value();
+          rec["film_files"].push_back(f);
+        }
+      }
+      if (keep) {
+        if (auto ok = resume.save(key, rec); !ok) ctx.progress->note("direct_shear: " + ok.error());
+      }
       runs.push_back(std::move(*r));
     }
   if (std::filesystem::exists(ctx.outDir / "direct_shear.png")) result.files.push_back("direct_shear.png");

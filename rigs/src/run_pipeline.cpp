@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "rigs/resume.hpp"
 #include "store/atomic_file.hpp"
 
 namespace dem::rigs {
@@ -155,11 +156,22 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
   }
 
   auto silent = Progress::silent();
+  Progress* progress = req.progress ? req.progress : &silent;
+  // The finished sub-runs of an interrupted try with the same rig, build and settings.
+  const fs::path resumeDir = req.outDir / ".resume";
+  const nlohmann::json stamp = {{"rig", req.rigName}, {"code_version", req.codeVersion}, {"config", req.params.json()}};
+  const auto kept = openResumeDir(resumeDir, stamp);
+  if (!kept)
+    progress->note(kept.error() + "; this run keeps no sub-runs to resume from");
+  else if (*kept > 0)
+    progress->note(fmt::format("resuming: {} finished sub-run(s) of an interrupted run with these settings are kept in {}", *kept,
+                               resumeDir.string()));
   RunContext ctx{.params = req.params,
                  .outDir = staging,
                  .dataDir = req.dataDir,
-                 .progress = req.progress ? req.progress : &silent,
-                 .stop = req.stop};
+                 .progress = progress,
+                 .stop = req.stop,
+                 .resumeDir = kept ? resumeDir : fs::path{}};
   std::expected<RigResult, std::string> result = std::unexpected(std::string("not run"));
   const auto wallStart = std::chrono::steady_clock::now();
   try {
@@ -168,6 +180,8 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
   } catch (const Interrupted&) {
     fs::remove_all(staging, ec);
     out.message = "interrupted by the user";
+    if (const int n = keptSubRuns(resumeDir); n > 0)
+      out.message += fmt::format("; {} finished sub-run(s) are kept in {}: the same command goes on from them", n, resumeDir.string());
     finish(store::RunStatus::Interrupted, nullptr, {});
     return out;
   } catch (const std::exception& e) {
@@ -217,6 +231,7 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
     published.push_back(fs::absolute(dst).string());
   }
   fs::remove_all(staging, ec);
+  fs::remove_all(resumeDir, ec);  // the run is whole: nothing to resume
   (void)store::syncFile(req.outDir);  // the renames (best effort)
   out.result = std::move(*result);
   finish(store::RunStatus::Done, summary(*out.result), published);

@@ -10,11 +10,15 @@
 // halving the shear speed changes the peak by less than 5 % (quasi-static).
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <thread>
 
 #include <btBulletCollisionCommon.h>
 
@@ -22,6 +26,7 @@
 #include "rigs/direct_shear_box.hpp"
 #include "rigs/params.hpp"
 #include "rigs/progress.hpp"
+#include "rigs/run_pipeline.hpp"
 
 using namespace dem::rigs;
 
@@ -222,4 +227,108 @@ TEST_CASE("direct shear: halving the shear speed changes the peak by less than 5
   WARN("[shear speed] mean peak at 0.02 m/s " << pf << " kPa, at 0.01 m/s " << ps << " kPa, change " << 100 * change
                                               << " %");
   CHECK(change < 0.05);
+}
+
+namespace {
+
+/// A sample small enough for a few seconds a load (14 x 8 mm, about 70 particles, 1 mm of travel).
+dem::rigs::ParamSet tinyShear(std::uint64_t randomSeed) {
+  DirectShearBox rig;
+  nlohmann::json o = {{"data.materials", SEEDLAB_SOURCE_DIR "/data/paper/materials.json"},
+                      {"video.enabled", false},
+                      {"run.threads", 1},
+                      {"run.random_seed", randomSeed},
+                      {"shear.diameter_m", 0.014},
+                      {"shear.height_m", 0.008},
+                      {"shear.displacement_m", 0.001},
+                      {"shear.speed_m_s", 0.05},
+                      {"shear.normal_loads_kPa", {10, 20}},
+                      {"shear.report_load_kPa", 10},
+                      {"shear.start_ramp_m", 0.0002},
+                      {"shear.normal_stress_settle_m", 0.0005}};
+  auto params = resolveParams(rig.schema(), o, "test");
+  REQUIRE(params);
+  return *params;
+}
+
+RunOutcome runInto(const std::filesystem::path& dir, const dem::rigs::ParamSet& params, const std::atomic<bool>* stop = nullptr) {
+  RunRequest req;
+  req.rigName = "direct_shear";
+  req.params = params;
+  req.outDir = dir;
+  req.dataDir = SEEDLAB_SOURCE_DIR "/data";
+  req.codeVersion = "test";
+  req.stop = stop;
+  return executeRun(req);
+}
+
+nlohmann::json readJsonFile(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  REQUIRE(in);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST_CASE("An interrupted shear run goes on from its finished loads and reads what an uninterrupted one reads",
+          "[rig][shear]") {
+  const auto params = tinyShear(7);
+  const auto whole = tempDir("resume_whole"), cut = tempDir("resume_cut");
+  const RunOutcome a = runInto(whole, params);
+  REQUIRE(a.status == dem::store::RunStatus::Done);
+  CHECK_FALSE(std::filesystem::exists(whole / ".resume"));  // a finished run keeps nothing to resume
+
+  // Interrupted (as by Ctrl-C) once the first load is finished and kept.
+  const auto kept = cut / ".resume" / "direct_shear-load0-rep0.json";
+  std::atomic<bool> stop{false};
+  std::thread watcher([&] {
+    for (int i = 0; i < 60000 && !std::filesystem::exists(kept); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    stop = true;
+  });
+  const RunOutcome b1 = runInto(cut, params, &stop);
+  watcher.join();
+  REQUIRE(b1.status == dem::store::RunStatus::Interrupted);
+  REQUIRE(std::filesystem::exists(kept));
+  CHECK_FALSE(std::filesystem::exists(cut / "result.json"));
+  CHECK_FALSE(std::filesystem::exists(cut / ".resume" / "direct_shear-load1-rep0.json"));
+  const double keptWallSeconds = readJsonFile(kept).at("wall_seconds").get<double>();
+
+  // Started again: the first load comes from the kept record (its wall time, not a new one), the
+  // second is run, and every reading is the uninterrupted run's to the bit.
+  const RunOutcome b2 = runInto(cut, params);
+  REQUIRE(b2.status == dem::store::RunStatus::Done);
+  REQUIRE(a.result);
+  REQUIRE(b2.result);
+  CHECK(b2.result->instrument.values == a.result->instrument.values);
+  CHECK(b2.result->truth.values == a.result->truth.values);
+  const auto& runsA = a.result->extra.at("runs");
+  const auto& runsB = b2.result->extra.at("runs");
+  REQUIRE(runsA.size() == 2);
+  REQUIRE(runsB.size() == 2);
+  CHECK(runsB[0].at("wall_seconds").get<double>() == keptWallSeconds);
+  for (std::size_t k = 0; k < 2; ++k)
+    for (const char* key : {"peak_kPa", "peak_truth_kPa", "peak_displacement_mm", "normal_stress_mean_kPa", "steps", "particles"})
+      CHECK(runsB[k].at(key) == runsA[k].at(key));
+  CHECK(b2.result->extra.at("mohr_coulomb") == a.result->extra.at("mohr_coulomb"));
+  CHECK_FALSE(std::filesystem::exists(cut / ".resume"));
+}
+
+TEST_CASE("Kept shear loads of other settings are not used", "[rig][shear]") {
+  // A kept record of the first load with an absurd peak, under the stamp of another random seed:
+  // the run clears it and measures the load itself.
+  const auto dir = tempDir("resume_stale");
+  std::filesystem::create_directories(dir / ".resume");
+  const nlohmann::json stamp = {{"rig", "direct_shear"}, {"code_version", "test"}, {"config", tinyShear(8).json()}};
+  std::ofstream(dir / ".resume" / "stamp.json") << stamp.dump();
+  std::ofstream(dir / ".resume" / "direct_shear-load0-rep0.json")
+      << R"({"load": 10000, "replicate": 0, "curve": [], "peak_instrument": 9.99e8, "peak_truth": 9.99e8,
+            "peak_displacement": 0, "sigma_mean": 10000, "sigma_rms_deviation": 0, "sigma_max_deviation": 0,
+            "sigma_max_settled_deviation": 0, "particles": 1, "sample_mass": 0, "settle_time": 0,
+            "consolidation_time": 0, "sample_height": 0, "wall_seconds": 0, "steps": 0, "escaped": 0})";
+  const RunOutcome r = runInto(dir, tinyShear(7));
+  REQUIRE(r.status == dem::store::RunStatus::Done);
+  REQUIRE(r.result);
+  REQUIRE(r.result->instrument.values.size() == 1);
+  CHECK(r.result->instrument.values[0] < 1e3);  // kPa: measured, not the kept 999 999 kPa
+  CHECK(r.result->extra.at("runs")[0].at("steps").get<long long>() > 0);
 }

@@ -24,6 +24,9 @@ struct RunContext {
   std::filesystem::path dataDir;            ///< the project's data folder (data/paper/...)
   Progress* progress = nullptr;             ///< never null while running (may be silent)
   const std::atomic<bool>* stop = nullptr;  ///< set when the user asks to stop (SIGINT)
+  /// Where a long rig keeps its finished sub-runs so that an interrupted run can go on from them
+  /// (rigs/resume.hpp; executeRun sets it to outDir/.resume); empty = keep nothing.
+  std::filesystem::path resumeDir = {};
   bool stopRequested() const { return stop && stop->load(std::memory_order_relaxed); }
 };
 

@@ -7,7 +7,9 @@
 ///   result.json   the fixed-layout result (RigResult::toJson), written last
 ///   ...           the rig's own files (CSV series, PNG frames, MP4)
 /// While running, everything goes to `outDir/.staging-<pid>`; only a finished run moves its
-/// files into `outDir`, so a failed or killed run never leaves a half-written result.
+/// files into `outDir`, so a failed or killed run never leaves a half-written result. Long rigs
+/// keep their finished sub-runs in `outDir/.resume` (rigs/resume.hpp), which the next try with
+/// the same settings and build goes on from; a finished run removes it.
 #include <atomic>
 #include <cstdint>
 #include <filesystem>

@@ -1,0 +1,45 @@
+#pragma once
+/// The finished sub-runs of a rig run that takes minutes (the shear box's loads and replicates),
+/// kept so that an interrupted or killed run, started again into the same folder with the same
+/// settings and build, goes on from the first unfinished sub-run instead of from the start.
+///
+/// They live in `outDir/.resume/` (RunContext::resumeDir), beside the staging folder but not
+/// inside it, so that they survive the staging folder's removal. `stamp.json` there names the
+/// rig, the build and the resolved settings: a folder written by other settings or another
+/// build is cleared before the run starts (openResumeDir), and a finished run removes it.
+#include <expected>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace dem::rigs {
+
+/// Makes `dir` hold the sub-runs of exactly this run: a stamp that differs (or cannot be read)
+/// clears the folder first. Returns how many sub-runs it holds from an earlier try.
+std::expected<int, std::string> openResumeDir(const std::filesystem::path& dir, const nlohmann::json& stamp);
+/// How many sub-run records `dir` holds (0 if none, or no such folder).
+int keptSubRuns(const std::filesystem::path& dir);
+
+/// One rig run's view of its resume folder; an empty folder path keeps nothing (rigs run
+/// outside executeRun, e.g. in tests).
+class ResumeCache {
+ public:
+  explicit ResumeCache(std::filesystem::path dir) : mDir(std::move(dir)) {}
+
+  bool enabled() const { return !mDir.empty(); }
+  /// The record `name` saved by an earlier try, or nothing (none, or not readable JSON).
+  std::optional<nlohmann::json> load(const std::string& name) const;
+  /// Saves the record `name` (atomically: a kill leaves the old record or the new one).
+  std::expected<void, std::string> save(const std::string& name, const nlohmann::json& record) const;
+  /// Keeps a copy of the finished file `file` (a film of the sub-run) under its file name.
+  std::expected<void, std::string> keepFile(const std::filesystem::path& file) const;
+  /// Copies the kept file `fileName` to `dst`; false if none was kept or the copy failed.
+  bool restoreFile(const std::string& fileName, const std::filesystem::path& dst) const;
+
+ private:
+  std::filesystem::path mDir;
+};
+
+}  // namespace dem::rigs
