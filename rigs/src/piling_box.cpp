@@ -17,12 +17,15 @@
 
 #include <fmt/format.h>
 
+#include "store/atomic_file.hpp"
+
 #include "dem/timestep.hpp"
 #include "dem/world.hpp"
 #include "render/scene_renderer.hpp"
 #include "rig_film.hpp"
 #include "rigs/instruments.hpp"
 #include "rigs/piling_instrument.hpp"
+#include "rigs/resume.hpp"
 #include "rigs/rig_common.hpp"
 
 namespace dem::rigs {
@@ -46,6 +49,9 @@ ParamSchema PilingBox::schema() const {
   s.real("piling.lift_speed_m_s", 0.5, 1e-3, 10.0, "m/s", "insert plate lift speed", true);
   s.optionalReal("piling.max_time_s", 0.1, 60.0, "s", "end of the run at the latest, simulated (quick 3, paper 5 as in the paper)");
   s.real("piling.still_speed_m_s", 0.01, 0.0, 1.0, "m/s", "the heap is still when every seed is slower than this");
+  s.real("piling.checkpoint_wall_s", 120.0, 0.0, 86400.0, "s",
+         "wall time between checkpoints of the replicate in progress, which an interrupted run goes on from "
+         "(0 = at every check of the heap)");
   s.real("camera.pixel_mm", 0.2, 0.01, 5.0, "mm", "front camera pixel size in the object plane", true);
   s.real("fit.low_fraction", 0.2, 0.0, 1.0, "1", "fit the repose line above this fraction of the heap height");
   s.real("fit.high_fraction", 0.8, 0.0, 1.0, "1", "fit the repose line below this fraction of the heap height");
@@ -104,9 +110,47 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
   double timeStep = 0.0, rayleighSeeds = 0.0;
   double stepsPerSecondWall = 0.0;
   std::size_t sphereCount = 0;
+  long long videoFrames = 0;  // of the first replicate's film
+
+  // Nothing lost: each finished replicate is kept in the resume folder (its record, photograph
+  // and, for the first, its film), and the replicate in progress is checkpointed every
+  // piling.checkpoint_wall_s; a run started again after a stop takes the kept replicates and goes
+  // on from the last checkpoint, to the same bits (the engine's checkpoint is exact). The film of
+  // a replicate resumed midway starts where it resumed.
+  const ResumeCache resume(ctx.resumeDir);
+  const double checkpointWall = p.real("piling.checkpoint_wall_s");
+  auto restoreReplicate = [&](int rep, const nlohmann::json& kept) {
+    try {
+      if (rep == 0 && RigFilm::director()) return false;  // a teaching demo needs the film's frames
+      const auto photo = kept.at("outputs").at("photo").get<std::string>();
+      if (!resume.restoreFile(photo, ctx.outDir / photo)) return false;
+      std::vector<std::string> filmFiles;
+      for (const auto& f : kept.at("film_files")) {
+        if (!resume.restoreFile(f.get<std::string>(), ctx.outDir / f.get<std::string>())) return false;
+        filmFiles.push_back(f.get<std::string>());
+      }
+      const double dtKept = kept.at("time_step_s").get<double>(), rayleighKept = kept.at("rayleigh_step_seeds_s").get<double>();
+      const auto spheresKept = kept.at("spheres").get<std::size_t>();
+      const double rateKept = kept.at("steps_per_wall_second").get<double>();
+      const auto framesKept = kept.at("video_frames").get<long long>();
+      if (!outputs.replay(kept.at("outputs"))) return false;
+      result.files.insert(result.files.end(), filmFiles.begin(), filmFiles.end());
+      timeStep = dtKept, rayleighSeeds = rayleighKept, sphereCount = spheresKept, stepsPerSecondWall = rateKept;
+      if (rep == 0) videoFrames = framesKept;
+      return true;
+    } catch (const nlohmann::json::exception&) {
+      return false;
+    }
+  };
 
   for (int rep = 0; rep < reps; ++rep) {
     const auto repSeed = static_cast<std::uint64_t>(p.integer("run.random_seed") + rep);
+    const std::string repKey = fmt::format("piling_box-rep{}", rep), stateKey = repKey + "-state";
+    if (auto kept = resume.load(repKey); kept && restoreReplicate(rep, *kept)) {
+      ctx.progress->note(fmt::format("piling_box rep {}/{}: kept from the interrupted run ({})", rep + 1, reps,
+                                     resume.path(repKey + ".json").string()));
+      continue;
+    }
     World world(ws);
     auto ids = registerMaterials(world, mats.db, mats.names);
     const MaterialId seedId = ids.at(mats.seed.material), soilId = ids.at("soil"), acrylicId = ids.at("acrylic");
@@ -149,16 +193,6 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
       ctx.progress->note(fmt::format("piling_box (paper): {} seeds, {} spheres, dt = {:.3g} s, up to {:.2g} s simulated "
                                      "= {:.3g} steps; expect hours on 2 cores",
                                      seedCount, sphereCount, dt, tMax, tMax / dt));
-    const double viewHeight = pilingViewHeight(g, plateBottom);
-    if (rep == 0) {
-      film.begin(world.view(), Vec3(0.5 * g.length, 0.5 * g.depth, 0.5 * viewHeight),
-                 std::max(viewHeight, 1.1 * g.length * p.real("video.height") / p.real("video.width")));
-      film.style().colorMode = render::ColorMode::ByMaterial;
-      film.style().materialColors.assign(world.materialCount(), media::Color{0.6, 0.65, 0.75, 1.0});
-      film.style().materialColors[static_cast<std::size_t>(seedId)] = cSeedKey;
-      film.style().materialColors[static_cast<std::size_t>(soilId)] = cSoilColour;
-    }
-
     const double stillSpeed = s.stillSpeed;
     auto maxSeedSpeed = [&](const WorldView& v) {
       double m = 0.0;
@@ -174,8 +208,70 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
     const double checkEvery = PilingSettings::cCheckEvery;
     double nextCheck = 0.0;
     std::string stage = "stage 2: seeds settle in the charging box";
+    // The plate rests until tl, then rises at the lift speed.
+    auto liftPlate = [&](double tl) {
+      world.setWallMotion(plateWall, [c0 = plateCentre, tl, liftSpeed](double time) {
+        WallState st;
+        st.pose = Pose::Identity();
+        const double up = time > tl ? liftSpeed * (time - tl) : 0.0;
+        st.pose.translation() = c0 + Vec3(0, 0, up);
+        if (time > tl) st.velocity = Vec3(0, 0, liftSpeed);
+        return st;
+      });
+    };
+
+    // The replicate's last checkpoint, if an interrupted run left one: the engine's state and
+    // the protocol's (stage, lift time, stillness clock, next check).
+    std::string checkpointFile;
+    if (auto st = resume.load(stateKey)) {
+      try {
+        const auto file = st->at("checkpoint").get<std::string>();
+        const double lift = st->at("lift_at").get<double>(), since = st->at("still_since").get<double>();
+        const double next = st->at("next_check").get<double>();
+        const auto stageText = st->at("stage").get<std::string>();
+        if (auto ok = world.loadCheckpoint(resume.path(file).string()); !ok)
+          return std::unexpected(fmt::format("piling_box: the checkpoint of the interrupted run cannot be loaded ({}); remove "
+                                             "the folder {} to run the replicate from its start",
+                                             ok.error(), resume.path("").string()));
+        liftAt = lift, stillSince = since, nextCheck = next, stage = stageText;
+        if (liftAt >= 0.0) liftPlate(liftAt);
+        checkpointFile = file;
+        ctx.progress->note(fmt::format("piling_box rep {}/{}: going on from the checkpoint at t = {:.3f} s ({})", rep + 1, reps,
+                                       world.time(), resume.path(file).string()));
+      } catch (const nlohmann::json::exception&) {
+        // Not a state this build wrote: the replicate starts from its beginning.
+      }
+    }
+    auto saveCheckpoint = [&] {
+      // A new file under a new name, synced, then the state that names it, then the old file:
+      // a kill at any moment leaves a whole checkpoint and the state that belongs to it.
+      const std::string file = fmt::format("{}-step{}.ckpt", repKey, world.stepCount());
+      auto ok = world.saveCheckpoint(resume.path(file).string());
+      if (ok) ok = store::syncFile(resume.path(file));
+      const nlohmann::json st = {{"checkpoint", file}, {"lift_at", liftAt}, {"still_since", stillSince},
+                                 {"next_check", nextCheck}, {"stage", stage}};
+      if (ok) ok = resume.save(stateKey, st);
+      if (!ok) {
+        ctx.progress->note("piling_box: checkpoint not written: " + ok.error());
+        resume.remove(file);
+        return;
+      }
+      if (!checkpointFile.empty() && checkpointFile != file) resume.remove(checkpointFile);
+      checkpointFile = file;
+    };
+
+    const double viewHeight = pilingViewHeight(g, plateBottom);
+    if (rep == 0) {
+      film.begin(world.view(), Vec3(0.5 * g.length, 0.5 * g.depth, 0.5 * viewHeight),
+                 std::max(viewHeight, 1.1 * g.length * p.real("video.height") / p.real("video.width")));
+      film.style().colorMode = render::ColorMode::ByMaterial;
+      film.style().materialColors.assign(world.materialCount(), media::Color{0.6, 0.65, 0.75, 1.0});
+      film.style().materialColors[static_cast<std::size_t>(seedId)] = cSeedKey;
+      film.style().materialColors[static_cast<std::size_t>(soilId)] = cSoilColour;
+    }
     ctx.progress->start(fmt::format("piling_box rep {}/{} ({} seeds)", rep + 1, reps, seedCount), tMax);
     auto wallStart = std::chrono::steady_clock::now();
+    auto lastCheckpoint = wallStart;
     const auto stepsStart = world.stepCount();
     while (world.time() < tMax) {
       if (ctx.stopRequested()) throw Interrupted{};
@@ -190,16 +286,7 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
           if (vmax < s.settleSpeed() || t >= settleMax) {
             liftAt = t + rest;
             stage = fmt::format("stage 2: settled; {:.1f} s of rest", rest);
-            const Vec3 c0 = plateCentre;
-            const double tl = liftAt;
-            world.setWallMotion(plateWall, [c0, tl, liftSpeed](double time) {
-              WallState st;
-              st.pose = Pose::Identity();
-              const double up = time > tl ? liftSpeed * (time - tl) : 0.0;
-              st.pose.translation() = c0 + Vec3(0, 0, up);
-              if (time > tl) st.velocity = Vec3(0, 0, liftSpeed);
-              return st;
-            });
+            liftPlate(liftAt);
           }
         } else if (t >= liftAt) {
           const double bottom = plateBottom + liftSpeed * (t - liftAt);
@@ -215,6 +302,10 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
           } else {
             stillSince = -1.0;
           }
+        }
+        if (resume.enabled() && std::chrono::duration<double>(std::chrono::steady_clock::now() - lastCheckpoint).count() >= checkpointWall) {
+          saveCheckpoint();
+          lastCheckpoint = std::chrono::steady_clock::now();
         }
       }
       if (rep == 0) film.frame(world.view(), fmt::format("{}  t = {:.2f} s", stage, t));
@@ -238,13 +329,37 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
     }
     auto reading = readPilingHeap(*renderer, s, pb, hs, seedCount, mats.seed.kind, rep, v.walls);
     if (!reading) return std::unexpected(reading.error());
-    if (auto ok = outputs.record(rep, *reading, seedCount, liftTime, endTime, still, repSeed); !ok)
-      return std::unexpected(ok.error());
-    if (rep == 0)
+    auto rec = outputs.record(rep, *reading, seedCount, liftTime, endTime, still, repSeed);
+    if (!rec) return std::unexpected(rec.error());
+    const std::size_t filesBefore = result.files.size();
+    if (rep == 0) {
       film.finish(world.view(),
                   fmt::format("angle of repose = {:.1f} deg (photograph), {:.1f} deg (particles)",
                               reading->image.angleDeg, reading->particles.angleDeg),
                   result.files);
+      videoFrames = film.framesWritten();
+    }
+    // Kept: the replicate's record with its photograph and film; its checkpoint is not needed.
+    nlohmann::json kept = {{"outputs", *rec}, {"time_step_s", timeStep}, {"rayleigh_step_seeds_s", rayleighSeeds},
+                           {"spheres", sphereCount}, {"steps_per_wall_second", stepsPerSecondWall},
+                           {"video_frames", rep == 0 ? videoFrames : 0}, {"film_files", nlohmann::json::array()}};
+    bool keep = resume.enabled();
+    std::vector<std::string> toKeep = {(*rec)["photo"].get<std::string>()};
+    for (std::size_t k = filesBefore; k < result.files.size(); ++k) {
+      toKeep.push_back(result.files[k]);
+      kept["film_files"].push_back(result.files[k]);
+    }
+    for (const auto& f : toKeep)
+      if (keep) {
+        auto ok = resume.keepFile(ctx.outDir / f);
+        if (!ok) ctx.progress->note("piling_box: " + ok.error());
+        keep = ok.has_value();
+      }
+    if (keep) {
+      if (auto ok = resume.save(repKey, kept); !ok) ctx.progress->note("piling_box: " + ok.error());
+    }
+    resume.remove(stateKey + ".json");
+    if (!checkpointFile.empty()) resume.remove(checkpointFile);
   }
 
   pilingResultExtras(result, s, mats, pb);
@@ -252,7 +367,7 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
   result.extra["rayleigh_step_seeds_s"] = rayleighSeeds;
   result.extra["spheres"] = sphereCount;
   result.extra["steps_per_wall_second"] = stepsPerSecondWall;
-  result.extra["video_frames"] = film.framesWritten();
+  result.extra["video_frames"] = videoFrames;
   return result;
 }
 

@@ -272,20 +272,16 @@ PilingOutputs::PilingOutputs(const std::filesystem::path& outDir, RigResult& res
   mResult.files.push_back("piling_replicates.csv");
 }
 
-std::expected<void, std::string> PilingOutputs::record(int rep, const PilingReading& r, std::size_t seeds,
-                                                       double liftTime, double endTime, bool still,
-                                                       std::uint64_t randomSeed, const nlohmann::json& extraKeys) {
-  mResult.instrument.values.push_back(r.image.angleDeg);
-  mResult.truth.values.push_back(r.particles.angleDeg);
-  for (const auto& pt : r.image.boundary) mProfile << fmt::format("{},image,{:.6e},{:.6e}\n", rep, pt.x(), pt.y());
-  for (const auto& pt : r.particles.boundary) mProfile << fmt::format("{},particles,{:.6e},{:.6e}\n", rep, pt.x(), pt.y());
-  mSummary << fmt::format("{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n", rep, seeds, r.image.angleDeg,
-                          r.particles.angleDeg, r.image.r2, r.particles.r2, liftTime, endTime, still);
-  mProfile.flush();
-  mSummary.flush();
+std::expected<nlohmann::json, std::string> PilingOutputs::record(int rep, const PilingReading& r, std::size_t seeds,
+                                                                 double liftTime, double endTime, bool still,
+                                                                 std::uint64_t randomSeed, const nlohmann::json& extraKeys) {
+  std::string profile;
+  for (const auto& pt : r.image.boundary) profile += fmt::format("{},image,{:.6e},{:.6e}\n", rep, pt.x(), pt.y());
+  for (const auto& pt : r.particles.boundary) profile += fmt::format("{},particles,{:.6e},{:.6e}\n", rep, pt.x(), pt.y());
+  const std::string summary = fmt::format("{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n", rep, seeds, r.image.angleDeg,
+                                          r.particles.angleDeg, r.image.r2, r.particles.r2, liftTime, endTime, still);
   const std::string photoName = fmt::format("heap_photo_r{}.png", rep);
   if (auto ok = media::writePng(mOut / photoName, r.annotated); !ok) return std::unexpected("png: " + ok.error());
-  mResult.files.push_back(photoName);
   nlohmann::json entry = {{"seeds", seeds},
                           {"angle_image_deg", r.image.angleDeg},
                           {"angle_particles_deg", r.particles.angleDeg},
@@ -300,8 +296,30 @@ std::expected<void, std::string> PilingOutputs::record(int rep, const PilingRead
                           {"still", still},
                           {"random_seed", randomSeed}};
   for (const auto& [k, val] : extraKeys.items()) entry[k] = val;
-  mResult.extra["replicates"].push_back(std::move(entry));
-  return {};
+  nlohmann::json rec = {{"instrument", r.image.angleDeg}, {"truth", r.particles.angleDeg}, {"profile_rows", profile},
+                        {"summary_row", summary},        {"photo", photoName},           {"entry", std::move(entry)}};
+  replay(rec);
+  return rec;
+}
+
+bool PilingOutputs::replay(const nlohmann::json& rec) {
+  try {
+    const double instrument = rec.at("instrument").get<double>(), truth = rec.at("truth").get<double>();
+    const auto profile = rec.at("profile_rows").get<std::string>(), summary = rec.at("summary_row").get<std::string>();
+    const auto photo = rec.at("photo").get<std::string>();
+    const nlohmann::json& entry = rec.at("entry");
+    mResult.instrument.values.push_back(instrument);
+    mResult.truth.values.push_back(truth);
+    mProfile << profile;
+    mSummary << summary;
+    mProfile.flush();
+    mSummary.flush();
+    mResult.files.push_back(photo);
+    mResult.extra["replicates"].push_back(entry);
+    return true;
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
 }
 
 void pilingResultExtras(RigResult& result, const PilingSettings& s, const PilingMaterials& m, const PilingBed& bed) {

@@ -81,4 +81,10 @@ bool ResumeCache::restoreFile(const std::string& fileName, const fs::path& dst) 
   return !ec;
 }
 
+void ResumeCache::remove(const std::string& fileName) const {
+  if (!enabled()) return;
+  std::error_code ec;
+  fs::remove(mDir / fileName, ec);
+}
+
 }  // namespace dem::rigs

@@ -164,7 +164,7 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
   if (!kept)
     progress->note(kept.error() + "; this run keeps no sub-runs to resume from");
   else if (*kept > 0)
-    progress->note(fmt::format("resuming: {} finished sub-run(s) of an interrupted run with these settings are kept in {}", *kept,
+    progress->note(fmt::format("resuming: an interrupted run with these settings kept {} record(s) of finished sub-runs and checkpoints in {}", *kept,
                                resumeDir.string()));
   RunContext ctx{.params = req.params,
                  .outDir = staging,
@@ -181,7 +181,7 @@ RunOutcome executeRun(const RunRequest& req, std::unique_ptr<Rig> custom) {
     fs::remove_all(staging, ec);
     out.message = "interrupted by the user";
     if (const int n = keptSubRuns(resumeDir); n > 0)
-      out.message += fmt::format("; {} finished sub-run(s) are kept in {}: the same command goes on from them", n, resumeDir.string());
+      out.message += fmt::format("; {} record(s) of finished sub-runs and checkpoints are kept in {}: the same command goes on from them", n, resumeDir.string());
     finish(store::RunStatus::Interrupted, nullptr, {});
     return out;
   } catch (const std::exception& e) {

@@ -26,7 +26,7 @@
 #include "rigs/direct_shear_box.hpp"
 #include "rigs/params.hpp"
 #include "rigs/progress.hpp"
-#include "rigs/run_pipeline.hpp"
+#include "rig_test_helpers.hpp"
 
 using namespace dem::rigs;
 
@@ -251,17 +251,6 @@ dem::rigs::ParamSet tinyShear(std::uint64_t randomSeed) {
   return *params;
 }
 
-RunOutcome runInto(const std::filesystem::path& dir, const dem::rigs::ParamSet& params, const std::atomic<bool>* stop = nullptr) {
-  RunRequest req;
-  req.rigName = "direct_shear";
-  req.params = params;
-  req.outDir = dir;
-  req.dataDir = SEEDLAB_SOURCE_DIR "/data";
-  req.codeVersion = "test";
-  req.stop = stop;
-  return executeRun(req);
-}
-
 nlohmann::json readJsonFile(const std::filesystem::path& f) {
   std::ifstream in(f);
   REQUIRE(in);
@@ -274,7 +263,7 @@ TEST_CASE("An interrupted shear run goes on from its finished loads and reads wh
           "[rig][shear]") {
   const auto params = tinyShear(7);
   const auto whole = tempDir("resume_whole"), cut = tempDir("resume_cut");
-  const RunOutcome a = runInto(whole, params);
+  const RunOutcome a = test::executeInto("direct_shear", whole, params);
   REQUIRE(a.status == dem::store::RunStatus::Done);
   CHECK_FALSE(std::filesystem::exists(whole / ".resume"));  // a finished run keeps nothing to resume
 
@@ -285,7 +274,7 @@ TEST_CASE("An interrupted shear run goes on from its finished loads and reads wh
     for (int i = 0; i < 60000 && !std::filesystem::exists(kept); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     stop = true;
   });
-  const RunOutcome b1 = runInto(cut, params, &stop);
+  const RunOutcome b1 = test::executeInto("direct_shear", cut, params, nullptr, &stop);
   watcher.join();
   REQUIRE(b1.status == dem::store::RunStatus::Interrupted);
   REQUIRE(std::filesystem::exists(kept));
@@ -295,7 +284,7 @@ TEST_CASE("An interrupted shear run goes on from its finished loads and reads wh
 
   // Started again: the first load comes from the kept record (its wall time, not a new one), the
   // second is run, and every reading is the uninterrupted run's to the bit.
-  const RunOutcome b2 = runInto(cut, params);
+  const RunOutcome b2 = test::executeInto("direct_shear", cut, params);
   REQUIRE(b2.status == dem::store::RunStatus::Done);
   REQUIRE(a.result);
   REQUIRE(b2.result);
@@ -325,7 +314,7 @@ TEST_CASE("Kept shear loads of other settings are not used", "[rig][shear]") {
             "peak_displacement": 0, "sigma_mean": 10000, "sigma_rms_deviation": 0, "sigma_max_deviation": 0,
             "sigma_max_settled_deviation": 0, "particles": 1, "sample_mass": 0, "settle_time": 0,
             "consolidation_time": 0, "sample_height": 0, "wall_seconds": 0, "steps": 0, "escaped": 0})";
-  const RunOutcome r = runInto(dir, tinyShear(7));
+  const RunOutcome r = test::executeInto("direct_shear", dir, tinyShear(7));
   REQUIRE(r.status == dem::store::RunStatus::Done);
   REQUIRE(r.result);
   REQUIRE(r.result->instrument.values.size() == 1);

@@ -4,9 +4,15 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <thread>
 
 #include "rigs/piling_box.hpp"
 #include "rigs/rig_common.hpp"
@@ -159,4 +165,69 @@ TEST_CASE("A frozen bed longer than one tile is copies of one settled tile, with
   // The surface is that of the tile: one layer of 2.4-3 mm particles, about 3 mm high.
   CHECK(bed->surfaceZ > 2.0e-3);
   CHECK(bed->surfaceZ < 4.5e-3);
+}
+
+
+TEST_CASE("piling box: an interrupted run goes on from its kept replicate and its checkpoint, to the same bits",
+          "[rig][piling]") {
+  PilingBox rig;
+  auto o = test::pilingSmallCase();
+  o["run.reps"] = 2;
+  o["piling.max_time_s"] = 0.8;          // the heap need not come to rest for the bits to be compared
+  o["piling.checkpoint_wall_s"] = 0.0;   // a checkpoint at every check of the heap
+  auto params = resolveParams(rig.schema(), o, "test");
+  REQUIRE(params);
+  auto silent = Progress::silent();
+  const auto whole = tempDir("resume-whole"), cut = tempDir("resume-cut");
+  const RunOutcome a = test::executeInto("piling_box", whole, *params, &silent);
+  INFO(a.message);
+  REQUIRE(a.status == store::RunStatus::Done);
+  CHECK_FALSE(std::filesystem::exists(whole / ".resume"));
+
+  // Stopped (as by Ctrl-C) once the first replicate is kept and the second has a checkpoint
+  // taken after its plate began to lift (the plate's motion is not in the engine's checkpoint:
+  // the rig sets it again).
+  const auto state = cut / ".resume" / "piling_box-rep1-state.json";
+  auto lifted = [&] {
+    std::ifstream in(state);
+    const auto j = nlohmann::json::parse(in, nullptr, false);
+    return !j.is_discarded() && j.contains("lift_at") && j["lift_at"].is_number() && j["lift_at"].get<double>() >= 0.0;
+  };
+  std::atomic<bool> stop{false};
+  std::thread watcher([&] {
+    for (int i = 0; i < 300000 && !lifted(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    stop = true;
+  });
+  const RunOutcome b1 = test::executeInto("piling_box", cut, *params, &silent, &stop);
+  watcher.join();
+  REQUIRE(b1.status == store::RunStatus::Interrupted);
+  REQUIRE(std::filesystem::exists(cut / ".resume" / "piling_box-rep0.json"));
+  REQUIRE(std::filesystem::exists(state));
+
+  // Started again: what it says it took, and every reading the uninterrupted run's to the bit.
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* log = open_memstream(&text, &size);
+  REQUIRE(log);
+  Progress told(log, false);
+  const RunOutcome b2 = test::executeInto("piling_box", cut, *params, &told);
+  std::fclose(log);
+  const std::string said(text, size);
+  std::free(text);
+  INFO(said);
+  REQUIRE(b2.status == store::RunStatus::Done);
+  CHECK_THAT(said, Catch::Contains("rep 1/2: kept from the interrupted run"));
+  CHECK_THAT(said, Catch::Contains("rep 2/2: going on from the checkpoint"));
+  REQUIRE(a.result);
+  REQUIRE(b2.result);
+  CHECK(b2.result->instrument.values == a.result->instrument.values);
+  CHECK(b2.result->truth.values == a.result->truth.values);
+  CHECK(b2.result->extra.at("replicates") == a.result->extra.at("replicates"));
+  CHECK(b2.result->files == a.result->files);
+  for (const auto& f : {"heap_profile.csv", "piling_replicates.csv"}) {
+    std::ifstream x(whole / f), y(cut / f);
+    const std::string sx((std::istreambuf_iterator<char>(x)), {}), sy((std::istreambuf_iterator<char>(y)), {});
+    CHECK(sx == sy);
+  }
+  CHECK_FALSE(std::filesystem::exists(cut / ".resume"));
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the rig tests: run a rig in-process on the paper's materials, without video, into
 // a fresh temporary folder.
+#include <atomic>
 #include <expected>
 #include <filesystem>
 #include <string>
@@ -10,8 +11,24 @@
 #include "rigs/params.hpp"
 #include "rigs/progress.hpp"
 #include "rigs/rig.hpp"
+#include "rigs/run_pipeline.hpp"
 
 namespace dem::rigs::test {
+
+/// Runs `rig` through the pipeline (staging, resume folder, publication) into `dir`, unrecorded,
+/// with the build "test"; `stop` as Ctrl-C would set it.
+inline RunOutcome executeInto(const std::string& rig, const std::filesystem::path& dir, const ParamSet& params,
+                              Progress* progress = nullptr, const std::atomic<bool>* stop = nullptr) {
+  RunRequest req;
+  req.rigName = rig;
+  req.params = params;
+  req.outDir = dir;
+  req.dataDir = SEEDLAB_SOURCE_DIR "/data";
+  req.codeVersion = "test";
+  req.progress = progress;
+  req.stop = stop;
+  return executeRun(req);
+}
 
 /// The output folder of runRig(..., name).
 inline std::filesystem::path runDir(const std::string& name) {

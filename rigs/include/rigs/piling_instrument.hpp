@@ -161,10 +161,14 @@ class PilingOutputs {
   /// Opens the CSV files in `outDir` and names them in result.files.
   PilingOutputs(const std::filesystem::path& outDir, RigResult& result);
   /// Records replicate `rep` (instrument and truth values, CSV rows, photograph, json entry
-  /// plus the keys of `extraKeys`).
-  std::expected<void, std::string> record(int rep, const PilingReading& r, std::size_t seeds, double liftTime,
-                                          double endTime, bool still, std::uint64_t randomSeed,
-                                          const nlohmann::json& extraKeys = nlohmann::json::object());
+  /// plus the keys of `extraKeys`). Returns the replicate's record, which replay() records again
+  /// (the resume folder keeps it, with the photograph, for a run that goes on after a stop).
+  std::expected<nlohmann::json, std::string> record(int rep, const PilingReading& r, std::size_t seeds, double liftTime,
+                                                    double endTime, bool still, std::uint64_t randomSeed,
+                                                    const nlohmann::json& extraKeys = nlohmann::json::object());
+  /// Records a replicate from the record that record() returned; its photograph (`photo`, a file
+  /// name) must already be in the output folder. False if the record is not one.
+  bool replay(const nlohmann::json& rec);
 
  private:
   std::filesystem::path mOut;

@@ -1,7 +1,8 @@
 #pragma once
-/// The finished sub-runs of a rig run that takes minutes (the shear box's loads and replicates),
-/// kept so that an interrupted or killed run, started again into the same folder with the same
-/// settings and build, goes on from the first unfinished sub-run instead of from the start.
+/// The finished sub-runs of a rig run that takes minutes or hours (the shear box's loads and
+/// replicates, the piling box's replicates and the checkpoints of the one in progress), kept so
+/// that an interrupted or killed run, started again into the same folder with the same settings
+/// and build, goes on from where it stopped instead of from the start.
 ///
 /// They live in `outDir/.resume/` (RunContext::resumeDir), beside the staging folder but not
 /// inside it, so that they survive the staging folder's removal. `stamp.json` there names the
@@ -17,9 +18,9 @@
 namespace dem::rigs {
 
 /// Makes `dir` hold the sub-runs of exactly this run: a stamp that differs (or cannot be read)
-/// clears the folder first. Returns how many sub-runs it holds from an earlier try.
+/// clears the folder first. Returns how many records it holds from an earlier try (keptSubRuns).
 std::expected<int, std::string> openResumeDir(const std::filesystem::path& dir, const nlohmann::json& stamp);
-/// How many sub-run records `dir` holds (0 if none, or no such folder).
+/// How many records (finished sub-runs, checkpoint states) `dir` holds (0 if none, or no such folder).
 int keptSubRuns(const std::filesystem::path& dir);
 
 /// One rig run's view of its resume folder; an empty folder path keeps nothing (rigs run
@@ -37,6 +38,11 @@ class ResumeCache {
   std::expected<void, std::string> keepFile(const std::filesystem::path& file) const;
   /// Copies the kept file `fileName` to `dst`; false if none was kept or the copy failed.
   bool restoreFile(const std::string& fileName, const std::filesystem::path& dst) const;
+  /// Where the file `fileName` of the folder lies (for files the rig writes itself, such as an
+  /// engine checkpoint).
+  std::filesystem::path path(const std::string& fileName) const { return mDir / fileName; }
+  /// Removes the kept file `fileName` (a record is `name + ".json"`), if there is one.
+  void remove(const std::string& fileName) const;
 
  private:
   std::filesystem::path mDir;
