@@ -649,7 +649,10 @@ void computeContactForces(WorldImpl& w) {
   w.boundary.resize(static_cast<std::size_t>(ranges));
   std::vector<std::vector<ContactEvent>> wallEvents;
   if (record) wallEvents.resize(nwp);
-  std::vector<int> wallCount(nwp, 0);
+  // Contacts of each wall entry, zeroed by the thread that takes the entry (wallEntry): kept
+  // between steps, so that its lines stay with the threads that write them.
+  w.wallCount.resize(nwp);
+  int* const wallCount = w.wallCount.data();
   std::atomic<int> rangesDone{0};
   // One parallel region: the forces are zeroed, then each thread takes its pair range and goes on
   // to the wall entries without waiting: those of its range's spheres when the list is cut (the
@@ -780,6 +783,7 @@ void computeContactForces(WorldImpl& w) {
       WallResult r2;
       // Zeroed first: a flush inside sphereWall may already add this entry's first contacts.
       w.wallForces.force[e] = w.wallForces.torque[e] = w.wallForces.wallTorque[e] = Vec3::Zero();
+      wallCount[e] = 0;
       if (merge && mergesWallEntry(w, static_cast<std::size_t>(w.wallPairs.sphere[e]))) return;  // wallCount[e] stays 0
       sphereWall(w, static_cast<std::size_t>(w.wallPairs.sphere[e]), static_cast<std::size_t>(w.wallPairs.wall[e]), w.wallHistory[e], dt,
                  invDt, r2, record ? &wallEvents[e] : nullptr, ws(e), wdp(e), &wb, e, flushWalls);
@@ -793,13 +797,33 @@ void computeContactForces(WorldImpl& w) {
 #pragma omp for schedule(static, 1) nowait
       for (int t = 0; t < ranges; ++t)
         for (auto e = static_cast<std::size_t>(wallRow[cut[t]]); e < static_cast<std::size_t>(wallRow[cut[t + 1]]); ++e) wallEntry(e);
+      flushWalls();
+      // The wall loads, summed in entry order as the serial loop below does, each thread over
+      // its own entries in turn (ordered: range t goes on from range t - 1's sums): the
+      // entries' forces stay in the cache of the core that wrote them, and only the sums change
+      // cores. The same bits as the serial loop.
+#pragma omp for ordered schedule(static, 1)
+      for (int t = 0; t < ranges; ++t) {
+#pragma omp ordered
+        {
+          if (t == 0)
+            for (auto& wall : w.walls) wall.load = WallLoad{};
+          for (auto e = static_cast<std::size_t>(wallRow[cut[t]]); e < static_cast<std::size_t>(wallRow[cut[t + 1]]); ++e) {
+            WallData& wall = w.walls[static_cast<std::size_t>(w.wallPairs.wall[e])];
+            wall.load.force -= w.wallForces.force[e];
+            wall.load.torque += w.wallForces.wallTorque[e];
+            active += static_cast<std::size_t>(wallCount[e]);
+          }
+        }
+      }
     } else {
 #pragma omp for schedule(dynamic, 256) nowait
       for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) wallEntry(static_cast<std::size_t>(ee));
+      flushWalls();
     }
-    flushWalls();
   }
-  for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
+  if (!wallsByRange)
+    for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
 
   // Wall contacts, after the pairs (the order of the sums is fixed).
   auto addWallEntries = [&](const std::size_t si) {
@@ -824,12 +848,14 @@ void computeContactForces(WorldImpl& w) {
   }
   w.activeContacts = active;
 
-  // Wall loads (serial, entry order).
-  for (auto& wall : w.walls) wall.load = WallLoad{};
-  for (std::size_t e = 0; e < nwp; ++e) {
-    WallData& wall = w.walls[static_cast<std::size_t>(w.wallPairs.wall[e])];
-    wall.load.force -= w.wallForces.force[e];
-    wall.load.torque += w.wallForces.wallTorque[e];
+  // Wall loads (serial, entry order), unless the threads summed them by range above.
+  if (!wallsByRange) {
+    for (auto& wall : w.walls) wall.load = WallLoad{};
+    for (std::size_t e = 0; e < nwp; ++e) {
+      WallData& wall = w.walls[static_cast<std::size_t>(w.wallPairs.wall[e])];
+      wall.load.force -= w.wallForces.force[e];
+      wall.load.torque += w.wallForces.wallTorque[e];
+    }
   }
   if (merge) w.activeContacts += computeMergedContacts(w);
 

@@ -786,7 +786,7 @@ std::size_t World::memoryBytes() const {
   for (const auto& v : w.boundary) m += cap(v);
   m += cap(w.wallPairs.sphere) + cap(w.wallPairs.wall) + cap(w.wallPairs.rowStart) + cap(w.oldWallPairs.sphere) + cap(w.oldWallPairs.wall) +
        cap(w.oldWallPairs.rowStart) + cap(w.wallHistory) + cap(w.oldWallHistory) + cap(w.wallForces.force) + cap(w.wallForces.torque) +
-       cap(w.wallForces.wallTorque) + cap(w.positionAtBuild) + cap(w.events) + cap(w.bondParams) + cap(w.bondOwner) + cap(w.merged);
+       cap(w.wallForces.wallTorque) + cap(w.wallCount) + cap(w.positionAtBuild) + cap(w.events) + cap(w.bondParams) + cap(w.bondOwner) + cap(w.merged);
   for (const auto& v : w.bondHeld) m += cap(v);
   w.bonds.forEachColumn([&](const auto& c) { m += cap(c); });
   return m;

@@ -94,6 +94,7 @@ struct WorldImpl {
   std::vector<KinematicGroup> kinematic;
   std::vector<MergedContact> merged;              ///< MultiContact::Merge contacts, sorted by key
   WallPairForces wallForces;
+  std::vector<int> wallCount;  ///< contacts of each wall entry in the last contact pass
   std::vector<std::int32_t> bodyCut;  ///< threads' body ranges for the integration (threadBodyCut)
   std::vector<Vec3> positionAtBuild;
   // Spheres and bodies the per-step passes visit (updateLiveSets): a frozen sphere that is in no

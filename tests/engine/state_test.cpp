@@ -111,7 +111,9 @@ TEST_CASE("A bed above the threads' size threshold gives the same bits on 2 thre
   // 5120 spheres: above 4096, the zeroing, the wall entries, the sums of the wall forces, the
   // integration and the rebuild test follow the cut of the pair ranges (PairList::sphereCut) on
   // 2 threads, the even splits on 1.
-  std::vector<double> oneThread;
+  // The walls' loads too, which the threads sum in turn over their own entries.
+  std::vector<double> oneThread, oneThreadLoads;
+  std::size_t oneThreadContacts = 0;
   for (const int threads : {1, 2}) {
     INFO(threads << " thread(s)");
     World w = loneBed(threads, false, false, 0.0, 16);
@@ -119,8 +121,19 @@ TEST_CASE("A bed above the threads' size threshold gives the same bits on 2 thre
     REQUIRE(w.steps(1500));
     REQUIRE(w.phaseTimes().rebuilds > 2);
     REQUIRE(w.activeContactCount() > 1000);
-    if (threads == 1) oneThread = stateWords(w);
-    else CHECK(sameBits(stateWords(w), oneThread));
+    std::vector<double> loads;
+    for (WallIndex k = 0; k < static_cast<WallIndex>(w.wallCount()); ++k) {
+      const WallLoad l = w.wallLoad(k);
+      for (int c = 0; c < 3; ++c) loads.insert(loads.end(), {l.force[c], l.torque[c]});
+    }
+    REQUIRE(w.wallLoad(0).force.norm() > 0.0);  // the floor carries the bed
+    if (threads == 1) {
+      oneThread = stateWords(w), oneThreadLoads = loads, oneThreadContacts = w.activeContactCount();
+    } else {
+      CHECK(sameBits(stateWords(w), oneThread));
+      CHECK(sameBits(loads, oneThreadLoads));
+      CHECK(w.activeContactCount() == oneThreadContacts);
+    }
   }
 }
 
