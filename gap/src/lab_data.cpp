@@ -184,12 +184,20 @@ std::expected<T, std::string> field(const nlohmann::json& j, const char* name, c
   }
 }
 
+/// The error for the first key of `obj` that is not in `allowed`, naming them, or "" if there is
+/// none: a misspelt field would otherwise be dropped without a word (a "sd" typed "sdev" read as
+/// no SD).
+std::string unknownField(const nlohmann::json& obj, const std::vector<std::string>& allowed, const std::string& where) {
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end())
+      return fmt::format("{}: unknown field '{}' (allowed: {})", where, it.key(), fmt::join(allowed, ", "));
+  return {};
+}
+
 std::expected<Curve, std::string> curveFromJson(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) return std::unexpected(where + ": must be an object");
   static const std::vector<std::string> cKeys = {"kind", "x_name", "x_unit", "y_name", "y_unit", "x", "y", "y_sd", "segments"};
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (std::find(cKeys.begin(), cKeys.end(), it.key()) == cKeys.end())
-      return std::unexpected(fmt::format("{}: unknown field '{}' (allowed: {})", where, it.key(), fmt::join(cKeys, ", ")));
+  if (auto e = unknownField(j, cKeys, where); !e.empty()) return std::unexpected(e);
   Curve c;
   auto kind = field<std::string>(j, "kind", where, std::string());
   auto xn = field<std::string>(j, "x_name", where, std::string("x"));
@@ -240,14 +248,7 @@ std::expected<LabDataSet, std::string> labDataFromJson(const nlohmann::json& j, 
   static const std::vector<std::string> cTopKeys = {"format", "name", "source", "default_cv", "observations"};
   static const std::vector<std::string> cObsKeys = {"rig",    "seed", "condition",  "quantity", "unit",       "values", "mean",
                                                     "n",      "sd",   "sd_assumed", "curves",   "photographs", "note"};
-  // A misspelt field would otherwise be dropped without a word (a "sd" typed "sdev" read as no SD).
-  auto unknownKey = [](const nlohmann::json& obj, const std::vector<std::string>& allowed) -> std::string {
-    for (auto it = obj.begin(); it != obj.end(); ++it)
-      if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) return it.key();
-    return {};
-  };
-  if (auto k = unknownKey(j, cTopKeys); !k.empty())
-    return std::unexpected(fmt::format("{}: unknown field '{}' (allowed: {})", origin, k, fmt::join(cTopKeys, ", ")));
+  if (auto e = unknownField(j, cTopKeys, origin); !e.empty()) return std::unexpected(e);
   if (!(d.defaultCv >= 0.0) || !std::isfinite(d.defaultCv))
     return std::unexpected(fmt::format("{}: field 'default_cv' = {} must be a finite number >= 0", origin, d.defaultCv));
   if (!j.contains("observations")) return std::unexpected(origin + ": missing field 'observations'");
@@ -256,8 +257,7 @@ std::expected<LabDataSet, std::string> labDataFromJson(const nlohmann::json& j, 
   for (const auto& oj : j["observations"]) {
     const std::string where = fmt::format("{}: observation {}", origin, i);
     if (!oj.is_object()) return std::unexpected(where + ": must be an object");
-    if (auto k = unknownKey(oj, cObsKeys); !k.empty())
-      return std::unexpected(fmt::format("{}: unknown field '{}' (allowed: {})", where, k, fmt::join(cObsKeys, ", ")));
+    if (auto e = unknownField(oj, cObsKeys, where); !e.empty()) return std::unexpected(e);
     Observation o;
     auto rig = field<std::string>(oj, "rig", where);
     if (!rig) return std::unexpected(rig.error());

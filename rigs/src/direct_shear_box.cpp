@@ -568,14 +568,9 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
       std::optional<ShearRun> kept;
       const auto record = resume.load(key);
       if (record) kept = shearRunFromJson(*record);
-      if (kept && filmed) {
-        // The film files that the sub-run wrote, as its record lists them.
-        bool whole = !RigFilm::director() && record->contains("film_files") && record->at("film_files").is_array();
-        if (whole)
-          for (const auto& f : record->at("film_files"))
-            whole = whole && f.is_string() && resume.restoreFile(f.get<std::string>(), ctx.outDir / f.get<std::string>());
-        if (!whole) kept.reset();
-      }
+      // The filmed one with the film files its record lists.
+      if (kept && filmed && (RigFilm::director() || !resume.restoreFiles(record->value("film_files", nlohmann::json()), ctx.outDir)))
+        kept.reset();
       if (kept) {
         ctx.progress->note(fmt::format("direct_shear: {:.0f} kPa, replicate {}: kept from the interrupted run ({})", loads[li], rep + 1,
                                        (ctx.resumeDir / (key + ".json")).string()));
@@ -587,20 +582,16 @@ std::expected<RigResult, std::string> DirectShearBox::run(RunContext& ctx) {
       if (!r) return std::unexpected(r.error());
       // A sub-run that cannot be kept costs only the chance to resume from it.
       nlohmann::json rec = shearRunJson(*r);
-      bool keep = true;
+      std::expected<void, std::string> saved = {};
       if (filmed) {
-        rec["film_files"] = nlohmann::json::array();
-        for (const auto& f : filmFiles) {
-          if (!keep || !std::filesystem::exists(ctx.outDir / f)) continue;
-          auto ok = resume.keepFile(ctx.outDir / f);
-          if (!ok) ctx.progress->note("direct_shear: " + ok.error());
-          keep = ok.has_value();
-          rec["film_files"].push_back(f);
-        }
+        std::vector<std::string> written;
+        for (const auto& f : filmFiles)
+          if (std::filesystem::exists(ctx.outDir / f)) written.push_back(f);
+        rec["film_files"] = written;
+        saved = resume.keepFiles(written, ctx.outDir);
       }
-      if (keep) {
-        if (auto ok = resume.save(key, rec); !ok) ctx.progress->note("direct_shear: " + ok.error());
-      }
+      if (saved) saved = resume.save(key, rec);
+      if (!saved) ctx.progress->note("direct_shear: " + saved.error());
       runs.push_back(std::move(*r));
     }
   if (std::filesystem::exists(ctx.outDir / "direct_shear.png")) result.files.push_back("direct_shear.png");

@@ -86,16 +86,12 @@ media::Point toPoint(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
 }  // namespace
 
 std::expected<void, std::string> DropTower::check(const ParamSet& p, const std::filesystem::path& dataDir) const {
-  if (p.text("run.bed") == "live")
-    return std::unexpected(std::string(
-        "drop_tower: run.bed = live is not supported (a JKR + bond soil bed under a single seed costs minutes per "
-        "replicate and the seed's rebound is read against a still surface); use run.bed = plane or frozen"));
   if (!parseReferencePoint(p.text("camera.reference")))
     return std::unexpected("camera.reference: unknown '" + p.text("camera.reference") + "'");
-  auto seed = seedModel(p, dataDir);
-  if (!seed) return std::unexpected(seed.error());
-  if (auto db = loadMaterials(p, {seed->material, "soil"}, {}); !db) return std::unexpected(db.error());
-  return {};
+  return checkSeedOnSoil(p, dataDir,
+                         "drop_tower: run.bed = live is not supported (a JKR + bond soil bed under a single seed costs "
+                         "minutes per replicate and the seed's rebound is read against a still surface); use run.bed = "
+                         "plane or frozen");
 }
 
 std::expected<RigResult, std::string> DropTower::run(RunContext& ctx) {

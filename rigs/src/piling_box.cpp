@@ -123,12 +123,8 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
     try {
       if (rep == 0 && RigFilm::director()) return false;  // a teaching demo needs the film's frames
       const auto photo = kept.at("outputs").at("photo").get<std::string>();
-      if (!resume.restoreFile(photo, ctx.outDir / photo)) return false;
-      std::vector<std::string> filmFiles;
-      for (const auto& f : kept.at("film_files")) {
-        if (!resume.restoreFile(f.get<std::string>(), ctx.outDir / f.get<std::string>())) return false;
-        filmFiles.push_back(f.get<std::string>());
-      }
+      if (!resume.restoreFile(photo, ctx.outDir / photo) || !resume.restoreFiles(kept.at("film_files"), ctx.outDir)) return false;
+      const auto filmFiles = kept.at("film_files").get<std::vector<std::string>>();
       const double dtKept = kept.at("time_step_s").get<double>(), rayleighKept = kept.at("rayleigh_step_seeds_s").get<double>();
       const auto spheresKept = kept.at("spheres").get<std::size_t>();
       const double rateKept = kept.at("steps_per_wall_second").get<double>();
@@ -343,21 +339,14 @@ std::expected<RigResult, std::string> PilingBox::run(RunContext& ctx) {
     nlohmann::json kept = {{"outputs", *rec}, {"time_step_s", timeStep}, {"rayleigh_step_seeds_s", rayleighSeeds},
                            {"spheres", sphereCount}, {"steps_per_wall_second", stepsPerSecondWall},
                            {"video_frames", rep == 0 ? videoFrames : 0}, {"film_files", nlohmann::json::array()}};
-    bool keep = resume.enabled();
     std::vector<std::string> toKeep = {(*rec)["photo"].get<std::string>()};
     for (std::size_t k = filesBefore; k < result.files.size(); ++k) {
       toKeep.push_back(result.files[k]);
       kept["film_files"].push_back(result.files[k]);
     }
-    for (const auto& f : toKeep)
-      if (keep) {
-        auto ok = resume.keepFile(ctx.outDir / f);
-        if (!ok) ctx.progress->note("piling_box: " + ok.error());
-        keep = ok.has_value();
-      }
-    if (keep) {
-      if (auto ok = resume.save(repKey, kept); !ok) ctx.progress->note("piling_box: " + ok.error());
-    }
+    auto saved = resume.keepFiles(toKeep, ctx.outDir);
+    if (saved) saved = resume.save(repKey, kept);
+    if (!saved) ctx.progress->note("piling_box: " + saved.error());
     resume.remove(stateKey + ".json");
     if (!checkpointFile.empty()) resume.remove(checkpointFile);
   }

@@ -105,14 +105,9 @@ ParamSchema Ramp45::schema() const {
 }
 
 std::expected<void, std::string> Ramp45::check(const ParamSet& p, const std::filesystem::path& dataDir) const {
-  if (p.text("run.bed") == "live")
-    return std::unexpected(
-        "ramp_45: run.bed = live is not supported (a live soil bed under a rolling seed needs a settled, bonded "
-        "layer on a 45 degree slope, which the rig does not build); use plane or frozen");
-  auto seed = seedModel(p, dataDir);
-  if (!seed) return std::unexpected(seed.error());
-  if (auto db = loadMaterials(p, {seed->material, "soil"}, {}); !db) return std::unexpected(db.error());
-  return {};
+  return checkSeedOnSoil(p, dataDir,
+                         "ramp_45: run.bed = live is not supported (a live soil bed under a rolling seed needs a settled, "
+                         "bonded layer on a 45 degree slope, which the rig does not build); use plane or frozen");
 }
 
 std::expected<RigResult, std::string> Ramp45::run(RunContext& ctx) {

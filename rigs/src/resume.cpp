@@ -1,7 +1,6 @@
 #include "rigs/resume.hpp"
 
 #include <fstream>
-#include <sstream>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -17,9 +16,7 @@ namespace {
 std::optional<nlohmann::json> readJson(const fs::path& file) {
   std::ifstream in(file);
   if (!in) return std::nullopt;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  auto j = nlohmann::json::parse(ss.str(), nullptr, false);
+  auto j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded()) return std::nullopt;
   return j;
 }
@@ -70,6 +67,19 @@ std::expected<void, std::string> ResumeCache::keepFile(const fs::path& file) con
   if (!ec) fs::rename(tmp, mDir / file.filename(), ec);
   if (ec) return std::unexpected(fmt::format("cannot keep '{}' in the resume folder '{}': {}", file.string(), mDir.string(), ec.message()));
   return {};
+}
+
+std::expected<void, std::string> ResumeCache::keepFiles(const std::vector<std::string>& names, const fs::path& dir) const {
+  for (const auto& n : names)
+    if (auto ok = keepFile(dir / n); !ok) return ok;
+  return {};
+}
+
+bool ResumeCache::restoreFiles(const nlohmann::json& names, const fs::path& dir) const {
+  if (!names.is_array()) return false;
+  for (const auto& n : names)
+    if (!n.is_string() || !restoreFile(n.get<std::string>(), dir / n.get<std::string>())) return false;
+  return true;
 }
 
 bool ResumeCache::restoreFile(const std::string& fileName, const fs::path& dst) const {

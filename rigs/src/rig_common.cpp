@@ -280,6 +280,15 @@ std::expected<SeedModel, std::string> seedModel(const ParamSet& p, const std::fi
   return m;
 }
 
+std::expected<void, std::string> checkSeedOnSoil(const ParamSet& p, const std::filesystem::path& dataDir,
+                                                 const std::string& liveRefusal) {
+  if (p.text("run.bed") == "live") return std::unexpected(liveRefusal);
+  auto seed = seedModel(p, dataDir);
+  if (!seed) return std::unexpected(seed.error());
+  if (auto db = loadMaterials(p, {seed->material, "soil"}, {}); !db) return std::unexpected(db.error());
+  return {};
+}
+
 int addBedPlane(World& world, MaterialId soil, const std::string& name) {
   WallDef plane;
   plane.shape = std::make_shared<btStaticPlaneShape>(btVector3(0, 0, 1), 0.0);

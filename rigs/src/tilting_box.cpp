@@ -92,16 +92,11 @@ struct SeedTruth {
 }  // namespace
 
 std::expected<void, std::string> TiltingBox::check(const ParamSet& p, const std::filesystem::path& dataDir) const {
-  if (p.text("run.bed") == "live")
-    return std::unexpected(
-        "tilting_box: run.bed = live is not supported (a loose soil bed would need the box's soil depth settled and "
-        "carried for every replicate, beyond the quick budget); use run.bed = frozen (settled soil particles moving "
-        "with the box) or plane");
   if (auto ts = tiltSettings(p); !ts) return std::unexpected(ts.error());
-  auto seed = seedModel(p, dataDir);
-  if (!seed) return std::unexpected(seed.error());
-  if (auto db = loadMaterials(p, {seed->material, "soil"}, {}); !db) return std::unexpected(db.error());
-  return {};
+  return checkSeedOnSoil(p, dataDir,
+                         "tilting_box: run.bed = live is not supported (a loose soil bed would need the box's soil depth "
+                         "settled and carried for every replicate, beyond the quick budget); use run.bed = frozen (settled "
+                         "soil particles moving with the box) or plane");
 }
 
 std::expected<RigResult, std::string> TiltingBox::run(RunContext& ctx) {

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -36,8 +37,13 @@ class ResumeCache {
   std::expected<void, std::string> save(const std::string& name, const nlohmann::json& record) const;
   /// Keeps a copy of the finished file `file` (a film of the sub-run) under its file name.
   std::expected<void, std::string> keepFile(const std::filesystem::path& file) const;
+  /// keepFile() of the files `names` in `dir`, up to the first that fails.
+  std::expected<void, std::string> keepFiles(const std::vector<std::string>& names, const std::filesystem::path& dir) const;
   /// Copies the kept file `fileName` to `dst`; false if none was kept or the copy failed.
   bool restoreFile(const std::string& fileName, const std::filesystem::path& dst) const;
+  /// restoreFile() of every name in the JSON list `names` into `dir`; false if `names` is not a
+  /// list of strings or a file was not kept.
+  bool restoreFiles(const nlohmann::json& names, const std::filesystem::path& dir) const;
   /// Where the file `fileName` of the folder lies (for files the rig writes itself, such as an
   /// engine checkpoint).
   std::filesystem::path path(const std::string& fileName) const { return mDir / fileName; }

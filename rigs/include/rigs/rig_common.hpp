@@ -79,6 +79,12 @@ struct SeedModel {
 /// seed.spheres spheres; Table 1's spread of L/W when seed.aspect_spread).
 std::expected<SeedModel, std::string> seedModel(const ParamSet& params, const std::filesystem::path& dataDir);
 
+/// The shared part of Rig::check() for the rigs that put seeds of one kind on the soil: refuses
+/// run.bed = live with `liveRefusal` (the rig's own reason), builds the seed model and loads the
+/// materials of the seed and the soil.
+std::expected<void, std::string> checkSeedOnSoil(const ParamSet& params, const std::filesystem::path& dataDir,
+                                                 const std::string& liveRefusal);
+
 }  // namespace dem::rigs
 
 namespace dem::rigs {
