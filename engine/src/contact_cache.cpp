@@ -6,6 +6,7 @@ void PairList::buildIndex(std::size_t sphereCount) {
   owner.clear();
   sphereCut.clear();
   pairCut.clear();
+  partialSlot.clear();
   ownerRanges = 0;
   rowStart.assign(sphereCount + 1, 0);
   colStart.assign(sphereCount + 1, 0);

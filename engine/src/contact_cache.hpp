@@ -35,6 +35,14 @@ struct PairList {
   /// (ownerRanges + 1 entries each). Each thread zeroes, walks the wall entries of and
   /// integrates the spheres of its own range, so that what it writes stays in its core's cache.
   std::vector<std::int32_t> sphereCut, pairCut;
+  /// Boundary spheres (owner -1): the range of a boundary sphere's first pair sums its own
+  /// contributions to it in a slot of its own (partialSlot[s], -1 for the other spheres); range
+  /// t's slots are [partialStart[t], partialStart[t + 1]), partialSphere[q] the sphere of slot q.
+  /// The other ranges hold theirs back. The thread that integrates the sphere then sets its
+  /// force to the slot's sum and adds the held results after it (partialApply: the slots
+  /// grouped by the range of their spheres, [partialApplyStart[t], partialApplyStart[t + 1])).
+  /// The sums are those of the pair order: the first range's contributions come first.
+  std::vector<std::int32_t> partialSlot, partialStart, partialSphere, partialApplyStart, partialApply;
   int ownerRanges = 0;
   std::size_t size() const { return first.size(); }
   void buildIndex(std::size_t sphereCount);

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstddef>
+#include <thread>
 #include <unordered_map>
 
 #include "merged_contacts.hpp"
@@ -570,7 +571,7 @@ constexpr std::uint64_t cCostPair = 10, cCostTouching = 14, cCostSphere = 24, cC
 /// above; `active`: the pairs' history states, touching = bit 0; `wallRow`: the wall entries of
 /// each sphere, or null), then sets PairList::owner, sphereCut and pairCut.
 void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8_t* active, const std::int32_t* wallRow) {
-  if (pl.ownerRanges == ranges && pl.owner.size() == ns) return;
+  if (pl.ownerRanges == ranges && pl.owner.size() == ns && pl.partialSlot.size() == ns) return;
   const auto nr = static_cast<std::size_t>(ranges);
   auto rowCost = [&](std::size_t i) {
     std::uint64_t c = cCostSphere;
@@ -594,6 +595,7 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
   for (std::size_t r = 0; r <= nr; ++r) pl.pairCut[r] = pl.rowStart[static_cast<std::size_t>(pl.sphereCut[r])];
   const std::vector<std::int32_t>& bound = pl.pairCut;
   pl.owner.assign(ns, -1);
+  std::vector<std::int16_t> firstRange(ns, -1);  // boundary spheres: the range of the first pair
   for (std::size_t si = 0; si < ns; ++si) {
     const auto r0 = static_cast<std::size_t>(pl.rowStart[si]), r1 = static_cast<std::size_t>(pl.rowStart[si + 1]);
     const auto c0 = static_cast<std::size_t>(pl.colStart[si]), c1 = static_cast<std::size_t>(pl.colStart[si + 1]);
@@ -602,7 +604,30 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
     const auto kMin = static_cast<std::int32_t>(c0 < c1 ? static_cast<std::size_t>(pl.colPair[c0]) : r0);
     const auto kMax = static_cast<std::int32_t>(r0 < r1 ? r1 - 1 : static_cast<std::size_t>(pl.colPair[c1 - 1]));
     const auto r = static_cast<std::size_t>(std::upper_bound(bound.begin(), bound.end(), kMin) - bound.begin()) - 1;
-    if (kMax < bound[r + 1]) pl.owner[si] = static_cast<std::int16_t>(r);
+    if (kMax < bound[r + 1]) {
+      pl.owner[si] = static_cast<std::int16_t>(r);
+    } else {
+      firstRange[si] = static_cast<std::int16_t>(r);
+    }
+  }
+  // The boundary spheres' slots, by the range of the first pair, then by the sphere's own range.
+  pl.partialSlot.assign(ns, -1);
+  pl.partialStart.assign(nr + 1, 0);
+  pl.partialSphere.clear();
+  for (std::size_t r = 0; r < nr; ++r) {
+    for (std::size_t si = 0; si < ns; ++si)
+      if (firstRange[si] == static_cast<std::int16_t>(r)) {
+        pl.partialSlot[si] = static_cast<std::int32_t>(pl.partialSphere.size());
+        pl.partialSphere.push_back(static_cast<std::int32_t>(si));
+      }
+    pl.partialStart[r + 1] = static_cast<std::int32_t>(pl.partialSphere.size());
+  }
+  pl.partialApplyStart.assign(nr + 1, 0);
+  pl.partialApply.clear();
+  for (std::size_t r = 0; r < nr; ++r) {
+    for (auto si = static_cast<std::size_t>(pl.sphereCut[r]); si < static_cast<std::size_t>(pl.sphereCut[r + 1]); ++si)
+      if (pl.partialSlot[si] >= 0) pl.partialApply.push_back(pl.partialSlot[si]);
+    pl.partialApplyStart[r + 1] = static_cast<std::int32_t>(pl.partialApply.size());
   }
   pl.ownerRanges = ranges;
 }
@@ -631,10 +656,12 @@ void computeContactForces(WorldImpl& w) {
   if (w.table.anyJkr) w.history.reserveJkr();
 
   // Sphere-sphere pairs. The pair list is cut into one contiguous range per thread; each range
-  // adds its pairs' results in pair order to the spheres it owns (PairList::owner). The results
-  // for boundary spheres are held back and added by the last range to finish, range by range.
-  // Every sphere thus sums its contacts in pair order, so the bits do not depend on the thread
-  // count, and no per-pair result array is kept.
+  // adds its pairs' results in pair order to the spheres it owns (PairList::owner). A boundary
+  // sphere's first range sums its results in the sphere's slot (PairList::partialSlot), the
+  // later ranges hold theirs back; once every range is done, the thread of the sphere's own
+  // range sets the force to the slot's sum and adds the held results range by range. Every
+  // sphere thus sums its contacts in pair order, so the bits do not depend on the thread count,
+  // and no per-pair result array is kept.
   std::vector<ContactEvent> pairEvents;
   if (record) pairEvents.resize(np);
   updateLiveSets(w);
@@ -647,6 +674,10 @@ void computeContactForces(WorldImpl& w) {
                      nwp > 0 && w.wallPairs.rowStart.size() == ns + 1 ? w.wallPairs.rowStart.data() : nullptr);
   const std::int16_t* owner = ranges > 1 ? w.pairs.owner.data() : nullptr;
   w.boundary.resize(static_cast<std::size_t>(ranges));
+  if (ranges > 1) {
+    w.partialForce.resize(w.pairs.partialSphere.size());
+    w.partialTorque.resize(w.pairs.partialSphere.size());
+  }
   std::vector<std::vector<ContactEvent>> wallEvents;
   if (record) wallEvents.resize(nwp);
   // Contacts of each wall entry, zeroed by the thread that takes the entry (wallEntry): kept
@@ -694,32 +725,75 @@ void computeContactForces(WorldImpl& w) {
       const std::size_t r1 = ranges > 1 ? static_cast<std::size_t>(w.pairs.pairCut[static_cast<std::size_t>(t) + 1]) : np;
       std::vector<Contribution>& held = w.boundary[static_cast<std::size_t>(t)];
       held.clear();
+      // This range's slots (none for one range).
+      const std::int32_t* const slot = ranges > 1 ? w.pairs.partialSlot.data() : nullptr;
+      const std::int32_t q0 = ranges > 1 ? w.pairs.partialStart[static_cast<std::size_t>(t)] : 0;
+      const std::int32_t q1 = ranges > 1 ? w.pairs.partialStart[static_cast<std::size_t>(t) + 1] : 0;
+      double* const PF = ranges > 1 && q1 > q0 ? w.partialForce.data()->data() : nullptr;
+      double* const PT = ranges > 1 && q1 > q0 ? w.partialTorque.data()->data() : nullptr;
+      if (PF) {
+        std::fill(w.partialForce.begin() + q0, w.partialForce.begin() + q1, Vec3::Zero());
+        std::fill(w.partialTorque.begin() + q0, w.partialTorque.begin() + q1, Vec3::Zero());
+      }
       // The columns as raw doubles, captured by value: Eigen's vector stores may alias anything,
       // so through s the compiler would reload every pointer after each store. (No spheres: no
       // pairs, and data() is null.)
       double* const F = s.force.empty() ? nullptr : s.force.data()->data();
       double* const T = s.torque.empty() ? nullptr : s.torque.data()->data();
-      auto add = [F, T, owner, t, &held](std::size_t i, std::size_t j, const Vec3& f, const Vec3& ti, const Vec3& tj) __attribute__((always_inline)) {
+      auto add = [F, T, owner, t, &held, slot, q0, q1, PF, PT](std::size_t i, std::size_t j, const Vec3& f, const Vec3& ti,
+                                                              const Vec3& tj) __attribute__((always_inline)) {
         if (!owner || owner[i] == t) {
           F[3 * i] += f.x(), F[3 * i + 1] += f.y(), F[3 * i + 2] += f.z();
           T[3 * i] += ti.x(), T[3 * i + 1] += ti.y(), T[3 * i + 2] += ti.z();
+        } else if (const std::int32_t q = slot[i]; q >= q0 && q < q1) {
+          PF[3 * q] += f.x(), PF[3 * q + 1] += f.y(), PF[3 * q + 2] += f.z();
+          PT[3 * q] += ti.x(), PT[3 * q + 1] += ti.y(), PT[3 * q + 2] += ti.z();
         } else {
           held.push_back({static_cast<std::int32_t>(i), f, ti});
         }
         if (!owner || owner[j] == t) {
           F[3 * j] -= f.x(), F[3 * j + 1] -= f.y(), F[3 * j + 2] -= f.z();
           T[3 * j] += tj.x(), T[3 * j + 1] += tj.y(), T[3 * j + 2] += tj.z();
+        } else if (const std::int32_t q = slot[j]; q >= q0 && q < q1) {
+          PF[3 * q] -= f.x(), PF[3 * q + 1] -= f.y(), PF[3 * q + 2] -= f.z();
+          PT[3 * q] += tj.x(), PT[3 * q + 1] += tj.y(), PT[3 * q + 2] += tj.z();
         } else {
           held.push_back({static_cast<std::int32_t>(j), -f, tj});
         }
       };
       active += pairRange(w, rs, r0, r1, add, record ? pairEvents.data() + r0 : nullptr);
-      // The last range to finish adds the held results of every range, range by range, while the
-      // other threads go on to the wall entries (which do not touch the sphere columns).
-      if (rangesDone.fetch_add(1, std::memory_order_acq_rel) + 1 == ranges) {
-        addHeld(s, w.boundary);
-      }
+      rangesDone.fetch_add(1, std::memory_order_release);
     }
+    // The boundary spheres of range t, once every range is done (called after the wall entries,
+    // which do not touch the sphere columns, so that the other ranges have mostly finished):
+    // the first range's sums, then the held results of the ranges up to t in range order (range
+    // u holds results for the spheres of ranges u and above only).
+    auto addBoundary = [&](int t) {
+      for (int spins = 0; rangesDone.load(std::memory_order_acquire) < ranges; ++spins) {
+        if (spins < 4096) {
+#if defined(__x86_64__)
+          __builtin_ia32_pause();
+#endif
+        } else {
+          std::this_thread::yield();  // more threads than cores
+        }
+      }
+      const PairList& pl = w.pairs;
+      for (auto a = static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t)]);
+           a < static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t) + 1]); ++a) {
+        const auto q = static_cast<std::size_t>(pl.partialApply[a]);
+        const auto si = static_cast<std::size_t>(pl.partialSphere[q]);
+        s.force[si] = w.partialForce[q];
+        s.torque[si] = w.partialTorque[q];
+      }
+      const std::int32_t s0 = pl.sphereCut[static_cast<std::size_t>(t)], s1 = pl.sphereCut[static_cast<std::size_t>(t) + 1];
+      for (int u = 0; u <= t; ++u)
+        for (const Contribution& c : w.boundary[static_cast<std::size_t>(u)]) {
+          if (c.sphere < s0 || c.sphere >= s1) continue;
+          s.force[static_cast<std::size_t>(c.sphere)] += c.force;
+          s.torque[static_cast<std::size_t>(c.sphere)] += c.torque;
+        }
+    };
     // Sphere-wall entries. Contacts of the plain law wait in this thread's batch for the kernel;
     // the flush adds them to their entries in queue order, which is the scalar path's feature
     // order (every entry belongs to one thread, and a lane's bits do not depend on its batch).
@@ -798,6 +872,9 @@ void computeContactForces(WorldImpl& w) {
       for (int t = 0; t < ranges; ++t)
         for (auto e = static_cast<std::size_t>(wallRow[cut[t]]); e < static_cast<std::size_t>(wallRow[cut[t + 1]]); ++e) wallEntry(e);
       flushWalls();
+#pragma omp for schedule(static, 1) nowait
+      for (int t = 0; t < ranges; ++t)
+        if (ranges > 1) addBoundary(t);
       // The wall loads, summed in entry order as the serial loop below does, each thread over
       // its own entries in turn (ordered: range t goes on from range t - 1's sums): the
       // entries' forces stay in the cache of the core that wrote them, and only the sums change
@@ -820,6 +897,9 @@ void computeContactForces(WorldImpl& w) {
 #pragma omp for schedule(dynamic, 256) nowait
       for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) wallEntry(static_cast<std::size_t>(ee));
       flushWalls();
+#pragma omp for schedule(static, 1) nowait
+      for (int t = 0; t < ranges; ++t)
+        if (ranges > 1) addBoundary(t);
     }
   }
   if (!wallsByRange)

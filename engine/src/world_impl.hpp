@@ -87,6 +87,7 @@ struct WorldImpl {
   PairList pairs, oldPairs;
   PairHistory history, oldHistory;
   std::vector<std::vector<Contribution>> boundary;  ///< per pair range (computeContactForces)
+  std::vector<Vec3> partialForce, partialTorque;    ///< per boundary slot (PairList::partialSlot)
   std::vector<double> pairScale, pairDampScale;   ///< multi-contact weights per pair (physics.md 4)
   std::vector<double> wallScale, wallDampScale;   ///< per wall entry x cMaxWallFeatures
   WallPairList wallPairs, oldWallPairs;
