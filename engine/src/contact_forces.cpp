@@ -14,6 +14,7 @@
 #include <thread>
 #include <unordered_map>
 
+#include "integrate.hpp"
 #include "merged_contacts.hpp"
 #include "models/contact_law.hpp"
 #include "models/hertz_batch.hpp"
@@ -634,7 +635,9 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
 
 }  // namespace
 
-void computeContactForces(WorldImpl& w) {
+void computeContactForces(WorldImpl& w) { computeContactForces(w, nullptr); }
+
+void computeContactForces(WorldImpl& w, FusedDrift* drift) {
   SphereStore& s = w.spheres;
   const std::size_t ns = s.size();
   const std::size_t np = w.pairs.size();
@@ -685,6 +688,14 @@ void computeContactForces(WorldImpl& w) {
   w.wallCount.resize(nwp);
   int* const wallCount = w.wallCount.data();
   std::atomic<int> rangesDone{0};
+  // Wall contacts, after the pairs (the order of the sums is fixed).
+  auto addWallEntries = [&](const std::size_t si) {
+    for (auto e = static_cast<std::size_t>(w.wallPairs.rowStart[si]); e < static_cast<std::size_t>(w.wallPairs.rowStart[si + 1]); ++e) {
+      if (wallCount[e] == 0) continue;
+      s.force[si] += w.wallForces.force[e];
+      s.torque[si] += w.wallForces.torque[e];
+    }
+  };
   // One parallel region: the forces are zeroed, then each thread takes its pair range and goes on
   // to the wall entries without waiting: those of its range's spheres when the list is cut (the
   // cut balances pairs, contacts and entries together), else dealt out in dynamic chunks of 256.
@@ -702,7 +713,12 @@ void computeContactForces(WorldImpl& w) {
   const std::int32_t* cut = ranges > 1 ? w.pairs.sphereCut.data() : nullptr;
   const std::int32_t* wallRow = nwp > 0 && w.wallPairs.rowStart.size() == ns + 1 ? w.wallPairs.rowStart.data() : nullptr;
   const bool zeroByRange = cut && w.liveAll, wallsByRange = cut && wallRow;
-#pragma omp parallel num_threads(nt) if (parallel) reduction(+ : active)
+  // The next step's drift by the same threads (FusedDrift): each range's spheres are its bodies.
+  const bool fused = drift && cut && zeroByRange && (wallsByRange || nwp == 0) && !record && !merge && w.swapForces && w.movingAll;
+  if (drift) drift->done = fused;
+  int notPlaced = 0;
+  double maxMoved2 = 0.0;
+#pragma omp parallel num_threads(nt) if (parallel) reduction(+ : active) reduction(| : notPlaced) reduction(max : maxMoved2)
   {
     if (zeroByRange) {
 #pragma omp for schedule(static, 1)
@@ -769,7 +785,11 @@ void computeContactForces(WorldImpl& w) {
     // the first range's sums, then the held results of the ranges up to t in range order (range
     // u holds results for the spheres of ranges u and above only).
     auto addBoundary = [&](int t) {
-      for (int spins = 0; rangesDone.load(std::memory_order_acquire) < ranges; ++spins) {
+      const PairList& pl = w.pairs;
+      // Only slots and the held results of ranges below the first two come from other threads
+      // (range 0 holds nothing back: it is the first range of every boundary sphere it reaches).
+      const bool fromOthers = pl.partialApplyStart[static_cast<std::size_t>(t)] < pl.partialApplyStart[static_cast<std::size_t>(t) + 1] || t >= 2;
+      for (int spins = 0; fromOthers && rangesDone.load(std::memory_order_acquire) < ranges; ++spins) {
         if (spins < 4096) {
 #if defined(__x86_64__)
           __builtin_ia32_pause();
@@ -778,7 +798,6 @@ void computeContactForces(WorldImpl& w) {
           std::this_thread::yield();  // more threads than cores
         }
       }
-      const PairList& pl = w.pairs;
       for (auto a = static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t)]);
            a < static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t) + 1]); ++a) {
         const auto q = static_cast<std::size_t>(pl.partialApply[a]);
@@ -867,14 +886,28 @@ void computeContactForces(WorldImpl& w) {
       w.wallForces.wallTorque[e] = r2.wallTorque;
       wallCount[e] = r2.contacts;
     };
+    // FusedDrift: range t's spheres have their forces once its boundary spheres have theirs and
+    // the wall entries are added (in the order of the pass below); the other threads read only
+    // boundary spheres (a range waits for every range before it adds to them, addBoundary()), so
+    // the interior ones move at once.
+    auto driftRange = [&](int t) {
+      const auto k0 = static_cast<std::size_t>(cut[t]), k1 = static_cast<std::size_t>(cut[t + 1]);
+      if (nwp > 0)
+        for (std::size_t si = k0; si < k1; ++si) addWallEntries(si);
+      if (!integrateFirstHalfBodies(w.bodies, s, w.settings.gravity, dt, true, drift->maxSpeed, largeBed, k0, k1, s.force.data(), s.torque.data()))
+        notPlaced = 1;
+      for (std::size_t si = k0; si < k1; ++si) maxMoved2 = std::max(maxMoved2, (s.position[si] - w.positionAtBuild[si]).squaredNorm());
+    };
     if (wallsByRange) {
 #pragma omp for schedule(static, 1) nowait
       for (int t = 0; t < ranges; ++t)
         for (auto e = static_cast<std::size_t>(wallRow[cut[t]]); e < static_cast<std::size_t>(wallRow[cut[t + 1]]); ++e) wallEntry(e);
       flushWalls();
 #pragma omp for schedule(static, 1) nowait
-      for (int t = 0; t < ranges; ++t)
+      for (int t = 0; t < ranges; ++t) {
         if (ranges > 1) addBoundary(t);
+        if (fused) driftRange(t);
+      }
       // The wall loads, summed in entry order as the serial loop below does, each thread over
       // its own entries in turn (ordered: range t goes on from range t - 1's sums): the
       // entries' forces stay in the cache of the core that wrote them, and only the sums change
@@ -898,22 +931,19 @@ void computeContactForces(WorldImpl& w) {
       for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) wallEntry(static_cast<std::size_t>(ee));
       flushWalls();
 #pragma omp for schedule(static, 1) nowait
-      for (int t = 0; t < ranges; ++t)
+      for (int t = 0; t < ranges; ++t) {
         if (ranges > 1) addBoundary(t);
+        if (fused) driftRange(t);
+      }
     }
   }
   if (!wallsByRange)
     for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
 
-  // Wall contacts, after the pairs (the order of the sums is fixed).
-  auto addWallEntries = [&](const std::size_t si) {
-    for (auto e = static_cast<std::size_t>(w.wallPairs.rowStart[si]); e < static_cast<std::size_t>(w.wallPairs.rowStart[si + 1]); ++e) {
-      if (wallCount[e] == 0) continue;
-      s.force[si] += w.wallForces.force[e];
-      s.torque[si] += w.wallForces.torque[e];
-    }
-  };
-  if (zeroByRange && nLive > 4096) {
+  if (fused) {
+    drift->placed = notPlaced == 0;
+    drift->maxMoved2 = maxMoved2;
+  } else if (zeroByRange && nLive > 4096) {
 #pragma omp parallel for schedule(static, 1) num_threads(nt)
     for (int t = 0; t < ranges; ++t)
       for (auto si = static_cast<std::size_t>(cut[t]); si < static_cast<std::size_t>(cut[t + 1]); ++si) addWallEntries(si);

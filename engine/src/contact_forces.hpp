@@ -10,6 +10,20 @@ struct WorldImpl;
 /// one thread forces are scattered in pair order; with more, per-pair results are gathered per
 /// sphere in the same order.
 void computeContactForces(WorldImpl& w);
+
+/// The next step's first half (the pending kick, then kick and drift), run by the contact pass's
+/// threads on their own spheres as soon as each sphere's forces are complete, instead of in a
+/// pass of its own after the step (World::steps()). Only for a bed of lone spheres whose pair
+/// list is cut into one range per thread (WorldImpl::fusedDriftPossible()); done says whether
+/// the pass did it.
+struct FusedDrift {
+  double maxSpeed = 0.0;  ///< (unit: m/s) integrateFirstHalf()'s check
+  bool done = false;      ///< out: the spheres were moved
+  bool placed = true;     ///< out: integrateFirstHalf()'s result
+  double maxMoved2 = 0.0; ///< out: the largest squared displacement since the last rebuild (unit: m^2)
+};
+/// computeContactForces(), then the drift if drift is not null and the pass can do it.
+void computeContactForces(WorldImpl& w, FusedDrift* drift);
 /// Body force/torque from the sphere sums: F = sum F_s, T = sum (x_s - X) x F_s + T_s.
 void accumulateBodyForces(WorldImpl& w);
 /// Recomputes the live and moving sets (WorldImpl::liveSpheres) if they are stale, and zeroes the

@@ -155,11 +155,11 @@ constexpr int cRowStride = cLoneChunk + 8;
 /// Stream: the records are written with non-temporal stores (integrateFirstHalf()).
 template <bool Contiguous, bool Pending>
 [[gnu::always_inline]] inline bool firstHalfLoneT(BodyStore& b, SphereStore& s, std::size_t k0, int n, const double* lone, const Vec3& g, double dt,
-                                                  double v2max, bool stream) {
+                                                  double v2max, bool stream, const Vec3* force, const Vec3* torque) {
   double *X = b.position.data()->data() + 3 * k0, *V = b.velocity.data()->data() + 3 * k0;
   double* L = b.angularMomentum.data()->data() + 3 * k0;
   double* Q = b.orientation.data()->coeffs().data() + 4 * k0;  // x, y, z, w
-  const double *F = b.force.data()->data() + 3 * k0, *T = b.torque.data()->data() + 3 * k0;
+  const double *F = force->data() + 3 * k0, *T = torque->data() + 3 * k0;
   const double *M = b.mass.data() + k0, *I = b.inertia.data()->data() + 3 * k0;
   const std::int32_t* first = b.firstSphere.data() + k0;
   // A contiguous chunk reads the moment from the sphere column (the same value, 8 bytes a body
@@ -255,13 +255,13 @@ template <bool Contiguous, bool Pending>
 [[gnu::target_clones("avx512f", "avx2", "default")]]
 #endif
 bool firstHalfLone(BodyStore& b, SphereStore& s, std::size_t k0, int n, bool contiguous, bool pending, const double* lone, const Vec3& g, double dt,
-                   double v2max, bool stream) {
+                   double v2max, bool stream, const Vec3* force, const Vec3* torque) {
   if (pending) {
-    if (contiguous) return firstHalfLoneT<true, true>(b, s, k0, n, lone, g, dt, v2max, stream);
-    return firstHalfLoneT<false, true>(b, s, k0, n, lone, g, dt, v2max, stream);
+    if (contiguous) return firstHalfLoneT<true, true>(b, s, k0, n, lone, g, dt, v2max, stream, force, torque);
+    return firstHalfLoneT<false, true>(b, s, k0, n, lone, g, dt, v2max, stream, force, torque);
   }
-  if (contiguous) return firstHalfLoneT<true, false>(b, s, k0, n, lone, g, dt, v2max, stream);
-  return firstHalfLoneT<false, false>(b, s, k0, n, lone, g, dt, v2max, stream);
+  if (contiguous) return firstHalfLoneT<true, false>(b, s, k0, n, lone, g, dt, v2max, stream, force, torque);
+  return firstHalfLoneT<false, false>(b, s, k0, n, lone, g, dt, v2max, stream, force, torque);
 }
 
 /// SI: the chunk's moments in the sphere column (a contiguous chunk), else null.
@@ -482,17 +482,21 @@ bool forClumpLanes(const BodyStore& b, const std::vector<Kept>& kept, Kernel&& k
 /// (listOthers()) for a chunk without lone moving spheres. Returns whether every call returned true.
 /// bodyCut: as integrateFirstHalf().
 template <class F>
+bool runChunk(const BodyStore& b, const SphereStore& s, std::size_t k0, int m, F&& f) {
+  alignas(64) double lone[cLoneChunk];
+  thread_local std::vector<Kept> kept;
+  const bool kernels = keepOthers(b, s, k0, m, lone, kept);
+  if (!kernels) listOthers(b, k0, m, kept);
+  return f(k0, m, kernels ? lone : nullptr, kept);
+}
+
+template <class F>
 bool forChunks(const BodyStore& b, const SphereStore& s, int threads, const std::int32_t* bodyCut, F&& f) {
   const std::size_t n = b.size();
   const auto chunks = static_cast<std::int64_t>((n + cLoneChunk - 1) / cLoneChunk);
   auto chunk = [&](std::int64_t c) {
     const std::size_t k0 = static_cast<std::size_t>(c) * cLoneChunk;
-    const int m = static_cast<int>(std::min<std::size_t>(cLoneChunk, n - k0));
-    alignas(64) double lone[cLoneChunk];
-    thread_local std::vector<Kept> kept;
-    const bool kernels = keepOthers(b, s, k0, m, lone, kept);
-    if (!kernels) listOthers(b, k0, m, kept);
-    return f(k0, m, kernels ? lone : nullptr, kept);
+    return runChunk(b, s, k0, static_cast<int>(std::min<std::size_t>(cLoneChunk, n - k0)), f);
   };
   int bad = 0;
   const int nt = std::max(1, threads);
@@ -513,16 +517,15 @@ bool forChunks(const BodyStore& b, const SphereStore& s, int threads, const std:
   return bad == 0;
 }
 
-}  // namespace
-
-bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, bool pendingKick, double maxSpeed, bool streamRecords,
-                        const std::int32_t* bodyCut) {
-  const double v2max = maxSpeed * maxSpeed;
-  return forChunks(b, s, threads, bodyCut, [&](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
+/// The first half of one chunk (integrateFirstHalf()), the lone spheres' forces from force and
+/// torque (indexed by body; the clumps' from the body columns).
+auto firstHalfChunk(BodyStore& b, SphereStore& s, const Vec3& g, double dt, bool pendingKick, double v2max, bool streamRecords, const Vec3* force,
+                    const Vec3* torque) {
+  return [&b, &s, &g, dt, pendingKick, v2max, streamRecords, force, torque](std::size_t k0, int m, const double* lone, const std::vector<Kept>& kept) {
     bool ok = true;
     if (lone) {
       const bool contiguous = isContiguous(b, k0, m, kept);
-      ok = firstHalfLone(b, s, k0, m, contiguous, pendingKick, lone, g, dt, v2max, streamRecords);
+      ok = firstHalfLone(b, s, k0, m, contiguous, pendingKick, lone, g, dt, v2max, streamRecords, force, torque);
       putBack(b, s, kept);
     }
     // The moving clumps (pending: the second half without omega, which the first half sets again
@@ -541,7 +544,24 @@ bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, 
           moveSpheres(b, s, k, R);
         });
     return ok && clumpsOk;
-  });
+  };
+}
+
+}  // namespace
+
+bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, bool pendingKick, double maxSpeed, bool streamRecords,
+                        const std::int32_t* bodyCut) {
+  return forChunks(b, s, threads, bodyCut,
+                   firstHalfChunk(b, s, g, dt, pendingKick, maxSpeed * maxSpeed, streamRecords, b.force.data(), b.torque.data()));
+}
+
+bool integrateFirstHalfBodies(BodyStore& b, SphereStore& s, const Vec3& g, double dt, bool pendingKick, double maxSpeed, bool streamRecords,
+                              std::size_t k0, std::size_t k1, const Vec3* force, const Vec3* torque) {
+  auto f = firstHalfChunk(b, s, g, dt, pendingKick, maxSpeed * maxSpeed, streamRecords, force, torque);
+  bool ok = true;
+  for (std::size_t c = k0; c < k1; c += cLoneChunk)
+    if (!runChunk(b, s, c, static_cast<int>(std::min<std::size_t>(cLoneChunk, k1 - c)), f)) ok = false;
+  return ok;
 }
 
 bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& g, double dt, int threads, double maxSpeed, const std::int32_t* bodyCut) {

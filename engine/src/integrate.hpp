@@ -19,6 +19,12 @@ namespace dem {
 /// pass (PairList::sphereCut); null: the chunks are split evenly. The same bits either way.
 bool integrateFirstHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, bool pendingKick = false,
                         double maxSpeed = 0.0, bool streamRecords = false, const std::int32_t* bodyCut = nullptr);
+/// integrateFirstHalf() for the bodies [k0, k1) on the calling thread (inside a parallel region:
+/// the contact pass's threads go on to integrate their own spheres), the lone spheres' forces
+/// and torques read from force and torque (indexed by body: the sphere columns when every body
+/// is one lone sphere, before they are swapped into the body columns). The same bits.
+bool integrateFirstHalfBodies(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, bool pendingKick, double maxSpeed, bool streamRecords,
+                              std::size_t k0, std::size_t k1, const Vec3* force, const Vec3* torque);
 /// Second half kick: V += dt/2 (F/m + g); L += dt/2 T; omega from L. Returns false if any
 /// moving body has a non-finite velocity or angular momentum or a speed above maxSpeed (m/s).
 bool integrateSecondHalf(BodyStore& b, SphereStore& s, const Vec3& gravity, double dt, int threads, double maxSpeed,

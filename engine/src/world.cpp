@@ -485,10 +485,11 @@ void rebuildNeighbours(WorldImpl& w) {
   w.times.broadPhase += since(t0);
 }
 
-bool needsRebuild(WorldImpl& w) {
+/// moved2: the largest squared displacement since the rebuild if the caller has it (FusedDrift).
+bool needsRebuild(WorldImpl& w, const double* moved2 = nullptr) {
   if (w.needRebuild) return true;
   const double half = 0.5 * w.skin;
-  double maxD2 = 0.0;
+  double maxD2 = moved2 ? *moved2 : 0.0;
   updateLiveSets(w);
   const std::size_t n = w.movingAll ? w.spheres.size() : w.movingSpheres.size();
   const int nt = std::max(1, w.settings.threads);
@@ -497,7 +498,9 @@ bool needsRebuild(WorldImpl& w) {
   // moved.
   auto moved = [&](std::size_t k) { return (w.spheres.position[k] - w.positionAtBuild[k]).squaredNorm(); };
   const auto& cut = w.pairs.sphereCut;
-  if (w.movingAll && nt > 1 && n > 4096 && w.pairs.ownerRanges == nt && cut.size() == static_cast<std::size_t>(nt) + 1) {
+  if (moved2) {
+    // taken as given
+  } else if (w.movingAll && nt > 1 && n > 4096 && w.pairs.ownerRanges == nt && cut.size() == static_cast<std::size_t>(nt) + 1) {
 #pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(max : maxD2)
     for (int t = 0; t < nt; ++t)
       for (auto k = static_cast<std::size_t>(cut[static_cast<std::size_t>(t)]); k < static_cast<std::size_t>(cut[static_cast<std::size_t>(t) + 1]); ++k)
@@ -627,19 +630,25 @@ std::expected<void, StepError> World::stepOnce(bool deferKick) {
 
   auto t0 = Clock::now();
   const bool pending = std::exchange(w.kickPending, false);
-  const bool placed = integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, pending, w.settings.runawaySpeed, w.largeBed(),
-                                         threadBodyCut(w));
+  const bool drifted = std::exchange(w.drifted, false);
+  const bool placed = drifted ? w.driftPlaced
+                              : integrateFirstHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, pending, w.settings.runawaySpeed,
+                                                   w.largeBed(), threadBodyCut(w));
   moveKinematicBodies(w, w.time + dt);
   updateWalls(w, w.time + dt, dt);
   w.times.integrate += since(t0);
 
-  if (needsRebuild(w)) rebuildNeighbours(w);
+  if (needsRebuild(w, drifted ? &w.driftMoved2 : nullptr)) rebuildNeighbours(w);
 
   t0 = Clock::now();
   if (!w.bondTable.empty()) {
     formBonds(w);
   }
-  computeContactForces(w);
+  // The next step's first half in the contact pass, where it can be (FusedDrift): a bed of lone
+  // spheres on more than one thread, without bonds, drag or kinematic bodies.
+  FusedDrift drift{w.settings.runawaySpeed};
+  const bool fuse = deferKick && placed && w.settings.threads > 1 && w.bonds.empty() && w.kinematic.empty() && !w.settings.airDrag;
+  computeContactForces(w, fuse ? &drift : nullptr);
   if (!w.bonds.empty()) computeBondForces(w);
   accumulateBodyForces(w);
   applyAirDrag(w);
@@ -647,10 +656,15 @@ std::expected<void, StepError> World::stepOnce(bool deferKick) {
 
   t0 = Clock::now();
   bool ok = true;
-  if (deferKick && placed)
+  if (drift.done) {
+    w.drifted = true;
+    w.driftPlaced = drift.placed;
+    w.driftMoved2 = drift.maxMoved2;
+  } else if (deferKick && placed) {
     w.kickPending = true;
-  else
+  } else {
     ok = integrateSecondHalf(w.bodies, w.spheres, w.settings.gravity, dt, w.settings.threads, w.settings.runawaySpeed, threadBodyCut(w));
+  }
   w.times.integrate += since(t0);
   w.time += dt;
   ++w.stepCount;

@@ -113,6 +113,10 @@ struct WorldImpl {
   bool liveValid = false;  ///< false after a rebuild, a restart or a change of the particle set
   bool needRebuild = true;
   bool kickPending = false;  ///< the last step left its second half kick to the next (World::steps)
+  /// The last step's contact pass also ran this step's first half (FusedDrift, World::steps):
+  /// driftPlaced is its result, driftMoved2 the largest squared displacement since the rebuild.
+  bool drifted = false, driftPlaced = true;
+  double driftMoved2 = 0.0;
   double skin = 0.0;
   double reach = 0.0;            ///< extra detection reach beyond touch (JKR) (unit: m)
   double wallReachRadius = 0.0;  ///< max distance of any point of interest from a wall origin (m)
