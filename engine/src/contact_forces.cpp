@@ -568,10 +568,12 @@ std::size_t pairRange(WorldImpl& w, const PairRangeSettings& rs, std::size_t k0,
 /// scatter), a sphere 2.4 (its integration, zeroing and row), a wall entry 5.7.
 constexpr std::uint64_t cCostPair = 10, cCostTouching = 14, cCostSphere = 24, cCostWallEntry = 57;
 
-/// Cuts the list into `ranges` ranges of whole rows of about equal work (the cost constants
-/// above; `active`: the pairs' history states, touching = bit 0; `wallRow`: the wall entries of
-/// each sphere, or null), then sets PairList::owner, sphereCut and pairCut.
-void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8_t* active, const std::int32_t* wallRow) {
+/// Cuts the list into `ranges` ranges of whole rows, range t with share[t] of the work (the cost
+/// constants above; equal shares if share does not have one per range; `active`: the pairs'
+/// history states, touching = bit 0; `wallRow`: the wall entries of each sphere, or null), then
+/// sets PairList::owner, sphereCut and pairCut.
+void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8_t* active, const std::int32_t* wallRow,
+                      const std::vector<double>& share) {
   if (pl.ownerRanges == ranges && pl.owner.size() == ns && pl.partialSlot.size() == ns) return;
   const auto nr = static_cast<std::size_t>(ranges);
   auto rowCost = [&](std::size_t i) {
@@ -585,11 +587,13 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
   for (std::size_t i = 0; i < ns; ++i) total += rowCost(i);
   pl.sphereCut.assign(nr + 1, static_cast<std::int32_t>(ns));
   pl.sphereCut[0] = 0;
+  std::vector<double> start(nr, 0.0);  // the work before range t, as a fraction
+  for (std::size_t r = 1; r < nr; ++r) start[r] = start[r - 1] + (share.size() == nr ? share[r - 1] : 1.0 / static_cast<double>(nr));
   std::uint64_t sum = 0;
   std::size_t t = 1;
   for (std::size_t i = 0; i < ns && t < nr; ++i) {
-    // Row i starts range t once the rows before it hold t / ranges of the work.
-    while (t < nr && sum * nr >= total * t) pl.sphereCut[t++] = static_cast<std::int32_t>(i);
+    // Row i starts range t once the rows before it hold its start of the work.
+    while (t < nr && static_cast<double>(sum) >= static_cast<double>(total) * start[t]) pl.sphereCut[t++] = static_cast<std::int32_t>(i);
     sum += rowCost(i);
   }
   pl.pairCut.resize(nr + 1);
@@ -633,6 +637,56 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
   pl.ownerRanges = ranges;
 }
 
+/// The largest squared distance between x and x0 over the spheres [k0, k1) (3 doubles each).
+double largestMove2(const double* x, const double* x0, std::size_t k0, std::size_t k1) {
+  double most = 0.0;
+#pragma omp simd reduction(max : most)
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double dx = x[3 * k] - x0[3 * k], dy = x[3 * k + 1] - x0[3 * k + 1], dz = x[3 * k + 2] - x0[3 * k + 2];
+    most = std::max(most, dx * dx + dy * dy + dz * dz);
+  }
+  return most;
+}
+
+/// Waits (spinning, then yielding: more threads than cores) until done() is true.
+template <class Done>
+void spinUntil(Done&& done) {
+  for (int spins = 0; !done(); ++spins) {
+    if (spins < 4096) {
+#if defined(__x86_64__)
+      __builtin_ia32_pause();
+#endif
+    } else {
+      std::this_thread::yield();
+    }
+  }
+}
+
+/// Passes between corrections of the shares, and the imbalance below which they stay.
+constexpr int cBalancePasses = 64;
+constexpr double cBalanceTolerance = 0.02;
+
+/// Every cBalancePasses passes: if the threads' busy times differ by more than the tolerance,
+/// each range's share is set to what it would take at its measured rate (time per share), and
+/// the list is cut again at the next pass.
+void correctShares(WorldImpl& w) {
+  WorldImpl::RangeBalance& b = w.balance;
+  if (++b.passes < cBalancePasses) return;
+  const std::size_t nr = b.busy.size();
+  b.passes = 0;
+  if (b.share.size() != nr) b.share.assign(nr, 1.0 / static_cast<double>(nr));
+  double mean = 0.0, most = 0.0;
+  for (const auto& x : b.busy) mean += x.seconds / static_cast<double>(nr), most = std::max(most, x.seconds);
+  if (mean > 0.0 && most > (1.0 + cBalanceTolerance) * mean) {
+    std::vector<double> speed(nr);  // share per second
+    double total = 0.0;
+    for (std::size_t r = 0; r < nr; ++r) total += speed[r] = b.share[r] / std::max(b.busy[r].seconds, 1e-3 * mean);
+    for (std::size_t r = 0; r < nr; ++r) b.share[r] = speed[r] / total;
+    w.pairs.ownerRanges = 0;  // cut again
+  }
+  for (auto& x : b.busy) x.seconds = 0.0;
+}
+
 }  // namespace
 
 void computeContactForces(WorldImpl& w) { computeContactForces(w, nullptr); }
@@ -674,7 +728,8 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
   const int ranges = nt > 1 && np >= cMinPairsPerRange * static_cast<std::size_t>(nt) ? nt : 1;
   if (ranges > 1)
     updatePairOwners(w.pairs, ns, ranges, w.history.state.data(),
-                     nwp > 0 && w.wallPairs.rowStart.size() == ns + 1 ? w.wallPairs.rowStart.data() : nullptr);
+                     nwp > 0 && w.wallPairs.rowStart.size() == ns + 1 ? w.wallPairs.rowStart.data() : nullptr, w.balance.share);
+  if (w.balance.busy.size() != static_cast<std::size_t>(ranges)) w.balance.busy.assign(static_cast<std::size_t>(ranges), {}), w.balance.passes = 0;
   const std::int16_t* owner = ranges > 1 ? w.pairs.owner.data() : nullptr;
   w.boundary.resize(static_cast<std::size_t>(ranges));
   if (ranges > 1) {
@@ -687,7 +742,7 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
   // between steps, so that its lines stay with the threads that write them.
   w.wallCount.resize(nwp);
   int* const wallCount = w.wallCount.data();
-  std::atomic<int> rangesDone{0};
+  std::atomic<int> rangesDone{0}, loadsDone{0};
   // Wall contacts, after the pairs (the order of the sums is fixed).
   auto addWallEntries = [&](const std::size_t si) {
     for (auto e = static_cast<std::size_t>(w.wallPairs.rowStart[si]); e < static_cast<std::size_t>(w.wallPairs.rowStart[si + 1]); ++e) {
@@ -720,6 +775,9 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
   double maxMoved2 = 0.0;
 #pragma omp parallel num_threads(nt) if (parallel) reduction(+ : active) reduction(| : notPlaced) reduction(max : maxMoved2)
   {
+    // This thread's busy time: from here to the wall loads, less its waits for the other ranges.
+    const double busyFrom = omp_get_wtime();
+    double waited = 0.0;
     if (zeroByRange) {
 #pragma omp for schedule(static, 1)
       for (int t = 0; t < ranges; ++t) {
@@ -789,14 +847,10 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
       // Only slots and the held results of ranges below the first two come from other threads
       // (range 0 holds nothing back: it is the first range of every boundary sphere it reaches).
       const bool fromOthers = pl.partialApplyStart[static_cast<std::size_t>(t)] < pl.partialApplyStart[static_cast<std::size_t>(t) + 1] || t >= 2;
-      for (int spins = 0; fromOthers && rangesDone.load(std::memory_order_acquire) < ranges; ++spins) {
-        if (spins < 4096) {
-#if defined(__x86_64__)
-          __builtin_ia32_pause();
-#endif
-        } else {
-          std::this_thread::yield();  // more threads than cores
-        }
+      if (fromOthers) {
+        const double waitFrom = omp_get_wtime();
+        spinUntil([&] { return rangesDone.load(std::memory_order_acquire) == ranges; });
+        waited += omp_get_wtime() - waitFrom;
       }
       for (auto a = static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t)]);
            a < static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t) + 1]); ++a) {
@@ -890,42 +944,53 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
     // the wall entries are added (in the order of the pass below); the other threads read only
     // boundary spheres (a range waits for every range before it adds to them, addBoundary()), so
     // the interior ones move at once.
+    // One thread per range (the loops' static schedule): its busy time is its range's.
+    auto busyUntilHere = [&] {
+      const int me = omp_get_thread_num();
+      if (ranges > 1 && omp_get_num_threads() == ranges) w.balance.busy[static_cast<std::size_t>(me)].seconds += omp_get_wtime() - busyFrom - waited;
+    };
     auto driftRange = [&](int t) {
       const auto k0 = static_cast<std::size_t>(cut[t]), k1 = static_cast<std::size_t>(cut[t + 1]);
       if (nwp > 0)
         for (std::size_t si = k0; si < k1; ++si) addWallEntries(si);
       if (!integrateFirstHalfBodies(w.bodies, s, w.settings.gravity, dt, true, drift->maxSpeed, largeBed, k0, k1, s.force.data(), s.torque.data()))
         notPlaced = 1;
-      for (std::size_t si = k0; si < k1; ++si) maxMoved2 = std::max(maxMoved2, (s.position[si] - w.positionAtBuild[si]).squaredNorm());
+      maxMoved2 = std::max(maxMoved2, largestMove2(s.position.data()->data(), w.positionAtBuild.data()->data(), k0, k1));
     };
     if (wallsByRange) {
 #pragma omp for schedule(static, 1) nowait
       for (int t = 0; t < ranges; ++t)
         for (auto e = static_cast<std::size_t>(wallRow[cut[t]]); e < static_cast<std::size_t>(wallRow[cut[t + 1]]); ++e) wallEntry(e);
       flushWalls();
+      // The wall loads, summed in entry order as the serial loop below does, each thread over
+      // its own entries in turn (range t goes on from range t - 1's sums): the entries' forces
+      // stay in the cache of the core that wrote them, and only the sums change cores. The same
+      // bits as the serial loop. Range 0 sums at once, the others after their own work, when
+      // the range before them has mostly long finished.
+      auto sumLoads = [&](int t) {
+        if (t > 0) {
+          const double waitFrom = omp_get_wtime();
+          spinUntil([&] { return loadsDone.load(std::memory_order_acquire) == t; });
+          waited += omp_get_wtime() - waitFrom;
+        }
+        if (t == 0)
+          for (auto& wall : w.walls) wall.load = WallLoad{};
+        for (auto e = static_cast<std::size_t>(wallRow[cut[t]]); e < static_cast<std::size_t>(wallRow[cut[t + 1]]); ++e) {
+          WallData& wall = w.walls[static_cast<std::size_t>(w.wallPairs.wall[e])];
+          wall.load.force -= w.wallForces.force[e];
+          wall.load.torque += w.wallForces.wallTorque[e];
+          active += static_cast<std::size_t>(wallCount[e]);
+        }
+        loadsDone.store(t + 1, std::memory_order_release);
+      };
 #pragma omp for schedule(static, 1) nowait
       for (int t = 0; t < ranges; ++t) {
+        if (t == 0) sumLoads(t);
         if (ranges > 1) addBoundary(t);
         if (fused) driftRange(t);
+        if (t > 0) sumLoads(t);
       }
-      // The wall loads, summed in entry order as the serial loop below does, each thread over
-      // its own entries in turn (ordered: range t goes on from range t - 1's sums): the
-      // entries' forces stay in the cache of the core that wrote them, and only the sums change
-      // cores. The same bits as the serial loop.
-#pragma omp for ordered schedule(static, 1)
-      for (int t = 0; t < ranges; ++t) {
-#pragma omp ordered
-        {
-          if (t == 0)
-            for (auto& wall : w.walls) wall.load = WallLoad{};
-          for (auto e = static_cast<std::size_t>(wallRow[cut[t]]); e < static_cast<std::size_t>(wallRow[cut[t + 1]]); ++e) {
-            WallData& wall = w.walls[static_cast<std::size_t>(w.wallPairs.wall[e])];
-            wall.load.force -= w.wallForces.force[e];
-            wall.load.torque += w.wallForces.wallTorque[e];
-            active += static_cast<std::size_t>(wallCount[e]);
-          }
-        }
-      }
+      busyUntilHere();
     } else {
 #pragma omp for schedule(dynamic, 256) nowait
       for (std::int64_t ee = 0; ee < static_cast<std::int64_t>(nwp); ++ee) wallEntry(static_cast<std::size_t>(ee));
@@ -935,11 +1000,13 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
         if (ranges > 1) addBoundary(t);
         if (fused) driftRange(t);
       }
+      busyUntilHere();
     }
   }
   if (!wallsByRange)
     for (std::size_t e = 0; e < nwp; ++e) active += static_cast<std::size_t>(wallCount[e]);
 
+  if (ranges > 1) correctShares(w);
   if (fused) {
     drift->placed = notPlaced == 0;
     drift->maxMoved2 = maxMoved2;

@@ -148,6 +148,16 @@ World::World(const WorldSettings& s) : mImpl(std::make_unique<WorldImpl>()) {
   if (s.skin < 0.0) throw std::invalid_argument(fmt::format("WorldSettings.skin {} must be >= 0 m", s.skin));
   if (s.prefetchSpheres < 0)
     throw std::invalid_argument(fmt::format("WorldSettings.prefetchSpheres {} must be >= 0 (0 = always prefetch)", s.prefetchSpheres));
+  if (!s.threadShares.empty()) {
+    if (s.threadShares.size() != static_cast<std::size_t>(s.threads))
+      throw std::invalid_argument(fmt::format("WorldSettings.threadShares has {} entries for {} threads (one each, or none)", s.threadShares.size(), s.threads));
+    double total = 0.0;
+    for (double x : s.threadShares) {
+      if (!(x > 0.0 && std::isfinite(x))) throw std::invalid_argument(fmt::format("WorldSettings.threadShares entry {} must be > 0", x));
+      total += x;
+    }
+    for (double x : s.threadShares) mImpl->balance.share.push_back(x / total);
+  }
   mImpl->settings = s;
 }
 World::~World() = default;

@@ -88,6 +88,18 @@ struct WorldImpl {
   PairHistory history, oldHistory;
   std::vector<std::vector<Contribution>> boundary;  ///< per pair range (computeContactForces)
   std::vector<Vec3> partialForce, partialTorque;    ///< per boundary slot (PairList::partialSlot)
+  /// The threads' shares of the contact pass's modelled work (PairList::sphereCut), corrected
+  /// from the time each thread was busy: which core is slower on which part of the bed is not
+  /// in the model (lines another core holds, the integration in the pass). Only how fast the
+  /// step runs depends on them, not its bits.
+  struct RangeBalance {
+    struct alignas(64) Busy {
+      double seconds = 0.0;
+    };
+    std::vector<double> share;  ///< per range, summing to 1; empty: equal shares
+    std::vector<Busy> busy;     ///< per range, over the passes since the last correction
+    int passes = 0;
+  } balance;
   std::vector<double> pairScale, pairDampScale;   ///< multi-contact weights per pair (physics.md 4)
   std::vector<double> wallScale, wallDampScale;   ///< per wall entry x cMaxWallFeatures
   WallPairList wallPairs, oldWallPairs;

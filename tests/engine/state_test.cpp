@@ -84,10 +84,11 @@ namespace {
 /// is sphere k. `freeze`: some spheres on the floor are frozen; `large`: the large-bed paths
 /// (prefetch, streamed records) for this small bed; `skin` 0 = automatic; `side`: spheres per
 /// row (8: the 1280 spheres; 16: 5120 in a 64 mm box).
-World loneBed(int threads, bool freeze, bool large, double skin = 0.0, int side = 8) {
+World loneBed(int threads, bool freeze, bool large, double skin = 0.0, int side = 8, std::vector<double> shares = {}) {
   WorldSettings s;
   s.timeStep = 1e-5;
   s.threads = threads;
+  s.threadShares = std::move(shares);
   s.skin = skin;
   if (large) s.prefetchSpheres = 0;
   World w(s);
@@ -111,12 +112,15 @@ TEST_CASE("A bed above the threads' size threshold gives the same bits on 2 thre
   // 5120 spheres: above 4096, the zeroing, the wall entries, the sums of the wall forces, the
   // integration and the rebuild test follow the cut of the pair ranges (PairList::sphereCut) on
   // 2 threads, the even splits on 1.
-  // The walls' loads too, which the threads sum in turn over their own entries.
+  // The walls' loads too, which the threads sum in turn over their own entries. The third run
+  // starts from a cut far off balance (a quarter of the work to thread 0), which the engine
+  // corrects from the threads' busy times as it goes: the bits do not depend on the cut.
   std::vector<double> oneThread, oneThreadLoads;
   std::size_t oneThreadContacts = 0;
-  for (const int threads : {1, 2}) {
-    INFO(threads << " thread(s)");
-    World w = loneBed(threads, false, false, 0.0, 16);
+  for (const int variant : {0, 1, 2}) {
+    const int threads = variant == 0 ? 1 : 2;
+    INFO(threads << " thread(s), variant " << variant);
+    World w = loneBed(threads, false, false, 0.0, 16, variant == 2 ? std::vector<double>{0.25, 0.75} : std::vector<double>{});
     REQUIRE(w.bodyCount() == 5120);
     REQUIRE(w.steps(1500));
     REQUIRE(w.phaseTimes().rebuilds > 2);
@@ -135,6 +139,12 @@ TEST_CASE("A bed above the threads' size threshold gives the same bits on 2 thre
       CHECK(w.activeContactCount() == oneThreadContacts);
     }
   }
+  WorldSettings bad;
+  bad.threads = 2;
+  bad.threadShares = {1.0};
+  CHECK_THROWS_WITH(World(bad), Catch::Contains("threadShares has 1 entries for 2 threads"));
+  bad.threadShares = {1.0, 0.0};
+  CHECK_THROWS_WITH(World(bad), Catch::Contains("threadShares entry 0 must be > 0"));
 }
 
 TEST_CASE("steps(n) on a bed of lone spheres gives the bits of n calls of step(), on 1 and 2 threads", "[engine]") {

@@ -1,6 +1,8 @@
 #pragma once
 /// World settings: every engine-wide choice of physics.md, with in-class SI defaults
 /// (EDEM-compatible where physics.md offers a choice).
+#include <vector>
+
 #include "dem/types.hpp"
 
 namespace dem {
@@ -38,6 +40,10 @@ struct WorldSettings {
   double timeStep = 1e-6;            ///< (unit: s)
   double skin = 0.0;                 ///< neighbour skin (unit: m); 0 = automatic (0.4 * min radius)
   int threads = 1;                   ///< OpenMP threads (>= 1); results are bit-identical for any count
+  /// The threads' first shares of the contact pass's modelled work (one per thread, each > 0;
+  /// empty = equal). The engine corrects them from the time each thread is busy; only the speed
+  /// depends on them, never the bits (tests, tuning).
+  std::vector<double> threadShares{};
   CoulombVariant coulomb = CoulombVariant::ElasticOnly;  ///< physics.md 1.3
   MultiContact multiContact = MultiContact::None;        ///< physics.md 4
   bool tensileClipping = false;      ///< clip F_n >= 0 (physics.md 1.2; EDEM default off)
