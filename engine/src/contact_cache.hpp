@@ -43,6 +43,8 @@ struct PairList {
   /// grouped by the range of their spheres, [partialApplyStart[t], partialApplyStart[t + 1])).
   /// The sums are those of the pair order: the first range's contributions come first.
   std::vector<std::int32_t> partialSlot, partialStart, partialSphere, partialApplyStart, partialApply;
+  /// Per range: the first pair that reaches one of its slots' spheres (its pair end if none).
+  std::vector<std::int32_t> partialFirstPair;
   int ownerRanges = 0;
   std::size_t size() const { return first.size(); }
   void buildIndex(std::size_t sphereCount);

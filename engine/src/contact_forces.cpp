@@ -601,6 +601,7 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
   const std::vector<std::int32_t>& bound = pl.pairCut;
   pl.owner.assign(ns, -1);
   std::vector<std::int16_t> firstRange(ns, -1);  // boundary spheres: the range of the first pair
+  pl.partialFirstPair.assign(pl.pairCut.begin() + 1, pl.pairCut.end());
   for (std::size_t si = 0; si < ns; ++si) {
     const auto r0 = static_cast<std::size_t>(pl.rowStart[si]), r1 = static_cast<std::size_t>(pl.rowStart[si + 1]);
     const auto c0 = static_cast<std::size_t>(pl.colStart[si]), c1 = static_cast<std::size_t>(pl.colStart[si + 1]);
@@ -613,6 +614,7 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
       pl.owner[si] = static_cast<std::int16_t>(r);
     } else {
       firstRange[si] = static_cast<std::int16_t>(r);
+      pl.partialFirstPair[r] = std::min(pl.partialFirstPair[r], kMin);
     }
   }
   // The boundary spheres' slots, by the range of the first pair, then by the sphere's own range.
@@ -805,10 +807,14 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
       const std::int32_t q1 = ranges > 1 ? w.pairs.partialStart[static_cast<std::size_t>(t) + 1] : 0;
       double* const PF = ranges > 1 && q1 > q0 ? w.partialForce.data()->data() : nullptr;
       double* const PT = ranges > 1 && q1 > q0 ? w.partialTorque.data()->data() : nullptr;
-      if (PF) {
-        std::fill(w.partialForce.begin() + q0, w.partialForce.begin() + q1, Vec3::Zero());
-        std::fill(w.partialTorque.begin() + q0, w.partialTorque.begin() + q1, Vec3::Zero());
-      }
+      // The slots' lines were last read by the threads that applied them: their ownership comes
+      // back while the rows before the slots' first pair run, and the slots are zeroed then.
+      const std::size_t rz = PF ? std::clamp<std::size_t>(static_cast<std::size_t>(w.pairs.partialFirstPair[static_cast<std::size_t>(t)]), r0, r1) : r1;
+      if (PF)
+        for (std::int32_t q = q0; q < q1; q += 2) {
+          __builtin_prefetch(PF + 3 * q, 1);
+          __builtin_prefetch(PT + 3 * q, 1);
+        }
       // The columns as raw doubles, captured by value: Eigen's vector stores may alias anything,
       // so through s the compiler would reload every pointer after each store. (No spheres: no
       // pairs, and data() is null.)
@@ -835,7 +841,12 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
           held.push_back({static_cast<std::int32_t>(j), -f, tj});
         }
       };
-      active += pairRange(w, rs, r0, r1, add, record ? pairEvents.data() + r0 : nullptr);
+      active += pairRange(w, rs, r0, rz, add, record ? pairEvents.data() + r0 : nullptr);
+      if (PF) {
+        std::fill(w.partialForce.begin() + q0, w.partialForce.begin() + q1, Vec3::Zero());
+        std::fill(w.partialTorque.begin() + q0, w.partialTorque.begin() + q1, Vec3::Zero());
+      }
+      active += pairRange(w, rs, rz, r1, add, record ? pairEvents.data() + rz : nullptr);
       rangesDone.fetch_add(1, std::memory_order_release);
     }
     // The boundary spheres of range t, once every range is done (called after the wall entries,
@@ -852,8 +863,9 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
         spinUntil([&] { return rangesDone.load(std::memory_order_acquire) == ranges; });
         waited += omp_get_wtime() - waitFrom;
       }
-      for (auto a = static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t)]);
-           a < static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t) + 1]); ++a) {
+      const auto a0 = static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t)]);
+      const auto a1 = static_cast<std::size_t>(pl.partialApplyStart[static_cast<std::size_t>(t) + 1]);
+      for (std::size_t a = a0; a < a1; ++a) {
         const auto q = static_cast<std::size_t>(pl.partialApply[a]);
         const auto si = static_cast<std::size_t>(pl.partialSphere[q]);
         s.force[si] = w.partialForce[q];
