@@ -110,10 +110,12 @@ int runScalingBench(const ScalingBenchOptions& o) {
     for (std::size_t k = 0; k < n; ++k) {
       const Bed& b = beds[k];
       const PhaseTimes& ph = b.world.phaseTimes();
-      std::cout << fmt::format("  bed {}: {}; {} rebuilds in the timed blocks, {:.0f} B/particle; phases over the blocks (ns per particle-step): {}\n",
+      std::string shares;
+      for (double x : b.world.threadShares()) shares += fmt::format("{}{:.2f}", shares.empty() ? "; the threads' shares of the work " : "/", x);
+      std::cout << fmt::format("  bed {}: {}; {} rebuilds in the timed blocks, {:.0f} B/particle; phases over the blocks (ns per particle-step): {}{}\n",
                                k + 1, spread(b.ns), ph.rebuilds - b.before.rebuilds,
                                static_cast<double>(b.world.memoryBytes()) / static_cast<double>(b.bodies()),
-                               phaseSplit(b.before, ph, static_cast<double>(o.rounds) * b.steps * static_cast<double>(b.bodies())));
+                               phaseSplit(b.before, ph, static_cast<double>(o.rounds) * b.steps * static_cast<double>(b.bodies())), shares);
     }
     // Ratios within each round, then their median: beds i * T + j (lattice i, thread count j).
     const std::size_t nt = o.threads.size();

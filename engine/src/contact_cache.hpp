@@ -45,6 +45,13 @@ struct PairList {
   std::vector<std::int32_t> partialSlot, partialStart, partialSphere, partialApplyStart, partialApply;
   /// Per range: the first pair that reaches one of its slots' spheres (its pair end if none).
   std::vector<std::int32_t> partialFirstPair;
+  /// Spheres that one range owns (owner) but another's cut holds (a sphere without pairs of its
+  /// own whose partners all lie before the cut): per range t, [lentStart[t], lentStart[t + 1])
+  /// of lentSphere are those its cut holds, [keptStart[t], keptStart[t + 1]) of keptSphere
+  /// those it owns. The owner zeroes them; the range that holds them waits for every range's
+  /// pairs before it moves them (rangeWaits, with the ranges that apply slots).
+  std::vector<std::int32_t> lentStart, lentSphere, keptStart, keptSphere;
+  std::vector<std::uint8_t> rangeWaits;
   int ownerRanges = 0;
   std::size_t size() const { return first.size(); }
   void buildIndex(std::size_t sphereCount);

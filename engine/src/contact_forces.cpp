@@ -636,6 +636,29 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
       if (pl.partialSlot[si] >= 0) pl.partialApply.push_back(pl.partialSlot[si]);
     pl.partialApplyStart[r + 1] = static_cast<std::int32_t>(pl.partialApply.size());
   }
+  // Spheres owned across the cut, and the ranges that wait for the others before they move.
+  pl.lentStart.assign(nr + 1, 0);
+  pl.lentSphere.clear();
+  std::vector<std::vector<std::int32_t>> kept(nr);
+  pl.rangeWaits.assign(nr, 0);
+  for (std::size_t r = 0; r < nr; ++r) {
+    for (auto si = static_cast<std::size_t>(pl.sphereCut[r]); si < static_cast<std::size_t>(pl.sphereCut[r + 1]); ++si) {
+      const int o = pl.owner[si];
+      if (o < 0 || static_cast<std::size_t>(o) == r) continue;
+      pl.lentSphere.push_back(static_cast<std::int32_t>(si));
+      kept[static_cast<std::size_t>(o)].push_back(static_cast<std::int32_t>(si));
+    }
+    pl.lentStart[r + 1] = static_cast<std::int32_t>(pl.lentSphere.size());
+    // Range 0 holds nothing back, and range 1 only for itself: held results of other ranges
+    // reach the ranges from 2 on.
+    pl.rangeWaits[r] = pl.lentStart[r + 1] > pl.lentStart[r] || pl.partialApplyStart[r + 1] > pl.partialApplyStart[r] || r >= 2;
+  }
+  pl.keptStart.assign(nr + 1, 0);
+  pl.keptSphere.clear();
+  for (std::size_t r = 0; r < nr; ++r) {
+    pl.keptSphere.insert(pl.keptSphere.end(), kept[r].begin(), kept[r].end());
+    pl.keptStart[r + 1] = static_cast<std::int32_t>(pl.keptSphere.size());
+  }
   pl.ownerRanges = ranges;
 }
 
@@ -781,11 +804,25 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
     const double busyFrom = omp_get_wtime();
     double waited = 0.0;
     if (zeroByRange) {
+      // Each sphere is zeroed by the thread that adds to it first: its owner, or for a boundary
+      // sphere the thread of its cut, which sets it from its slot. Nobody else writes a range's
+      // spheres before every range has finished its pairs, so no barrier follows.
+      const PairList& pl = w.pairs;
 #pragma omp for schedule(static, 1)
       for (int t = 0; t < ranges; ++t) {
-        const auto k0 = static_cast<std::size_t>(cut[t]), k1 = static_cast<std::size_t>(cut[t + 1]);
-        std::fill(s.force.begin() + static_cast<std::ptrdiff_t>(k0), s.force.begin() + static_cast<std::ptrdiff_t>(k1), Vec3::Zero());
-        std::fill(s.torque.begin() + static_cast<std::ptrdiff_t>(k0), s.torque.begin() + static_cast<std::ptrdiff_t>(k1), Vec3::Zero());
+        auto zero = [&](std::size_t k0, std::size_t k1) {
+          std::fill(s.force.begin() + static_cast<std::ptrdiff_t>(k0), s.force.begin() + static_cast<std::ptrdiff_t>(k1), Vec3::Zero());
+          std::fill(s.torque.begin() + static_cast<std::ptrdiff_t>(k0), s.torque.begin() + static_cast<std::ptrdiff_t>(k1), Vec3::Zero());
+        };
+        auto from = static_cast<std::size_t>(cut[t]);
+        for (auto l = static_cast<std::size_t>(pl.lentStart[static_cast<std::size_t>(t)]); l < static_cast<std::size_t>(pl.lentStart[static_cast<std::size_t>(t) + 1]); ++l) {
+          const auto lent = static_cast<std::size_t>(pl.lentSphere[l]);
+          zero(from, lent);
+          from = lent + 1;
+        }
+        zero(from, static_cast<std::size_t>(cut[t + 1]));
+        for (auto l = static_cast<std::size_t>(pl.keptStart[static_cast<std::size_t>(t)]); l < static_cast<std::size_t>(pl.keptStart[static_cast<std::size_t>(t) + 1]); ++l)
+          zero(static_cast<std::size_t>(pl.keptSphere[l]), static_cast<std::size_t>(pl.keptSphere[l]) + 1);
       }
     } else {
 #pragma omp for schedule(static)
@@ -855,9 +892,7 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
     // u holds results for the spheres of ranges u and above only).
     auto addBoundary = [&](int t) {
       const PairList& pl = w.pairs;
-      // Only slots and the held results of ranges below the first two come from other threads
-      // (range 0 holds nothing back: it is the first range of every boundary sphere it reaches).
-      const bool fromOthers = pl.partialApplyStart[static_cast<std::size_t>(t)] < pl.partialApplyStart[static_cast<std::size_t>(t) + 1] || t >= 2;
+      const bool fromOthers = pl.rangeWaits[static_cast<std::size_t>(t)] != 0;  // PairList::rangeWaits
       if (fromOthers) {
         const double waitFrom = omp_get_wtime();
         spinUntil([&] { return rangesDone.load(std::memory_order_acquire) == ranges; });

@@ -794,6 +794,13 @@ std::size_t World::brokenBondCount() const { return mImpl->brokenBonds; }
 std::size_t World::activeContactCount() const { return mImpl->activeContacts; }
 PhaseTimes World::phaseTimes() const { return mImpl->times; }
 
+std::vector<double> World::threadShares() const {
+  const WorldImpl& w = *mImpl;
+  if (w.pairs.ownerRanges < 2) return {};
+  if (w.balance.share.size() == static_cast<std::size_t>(w.pairs.ownerRanges)) return w.balance.share;
+  return std::vector<double>(static_cast<std::size_t>(w.pairs.ownerRanges), 1.0 / w.pairs.ownerRanges);
+}
+
 std::size_t World::memoryBytes() const {
   const WorldImpl& w = *mImpl;
   auto cap = [](const auto& v) { return v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };

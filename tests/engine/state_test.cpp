@@ -84,7 +84,7 @@ namespace {
 /// is sphere k. `freeze`: some spheres on the floor are frozen; `large`: the large-bed paths
 /// (prefetch, streamed records) for this small bed; `skin` 0 = automatic; `side`: spheres per
 /// row (8: the 1280 spheres; 16: 5120 in a 64 mm box).
-World loneBed(int threads, bool freeze, bool large, double skin = 0.0, int side = 8, std::vector<double> shares = {}) {
+World loneBed(int threads, bool freeze, bool large, double skin = 0.0, int side = 8, std::vector<double> shares = {}, bool lateFloorSphere = false) {
   WorldSettings s;
   s.timeStep = 1e-5;
   s.threads = threads;
@@ -103,6 +103,9 @@ World loneBed(int threads, bool freeze, bool large, double skin = 0.0, int side 
         const BodyIndex b = w.addSphere(x, 0.0013 + 0.0003 * rnd(), id, Vec3(0, 0, -0.3 * rnd()));
         if (freeze && k == 0 && (i + 3 * j) % 5 == 0) w.setBodyFixed(b, true);  // on the floor
       }
+  // The last sphere, in a gap of the bottom layer: every partner comes before it, in the first
+  // pair range, while the cut puts the sphere itself in the last.
+  if (lateFloorSphere) w.addSphere(Vec3(0.004, 0.004, 0.0016), 0.0012, id, Vec3::Zero());
   return w;
 }
 
@@ -145,6 +148,29 @@ TEST_CASE("A bed above the threads' size threshold gives the same bits on 2 thre
   CHECK_THROWS_WITH(World(bad), Catch::Contains("threadShares has 1 entries for 2 threads"));
   bad.threadShares = {1.0, 0.0};
   CHECK_THROWS_WITH(World(bad), Catch::Contains("threadShares entry 0 must be > 0"));
+}
+
+TEST_CASE("A sphere that one thread's pairs reach and another thread moves gets the bits of one thread", "[engine]") {
+  // The late floor sphere's pairs all lie in thread 0's range while the cut gives the sphere to
+  // thread 1: thread 0 zeroes and adds to it, thread 1 waits for thread 0 before it moves it.
+  std::vector<double> oneThread;
+  for (const int threads : {1, 2}) {
+    INFO(threads << " thread(s)");
+    World w = loneBed(threads, false, false, 0.0, 16, {}, true);
+    REQUIRE(w.bodyCount() == 5121);
+    REQUIRE(w.steps(1500));
+    const BodyIndex late = 5120;
+    REQUIRE(w.view().bodies.position[static_cast<std::size_t>(late)].z() < 0.003);  // still on the floor, among the first layer
+    const Vec3 x = w.view().bodies.position[static_cast<std::size_t>(late)];
+    CHECK((x.head<2>() - Vec3(0.004, 0.004, 0.0).head<2>()).norm() > 1e-4);  // pushed about by its partners
+    if (threads == 1) {
+      CHECK(w.threadShares().empty());
+      oneThread = stateWords(w);
+    } else {
+      CHECK(w.threadShares().size() == 2);
+      CHECK(sameBits(stateWords(w), oneThread));
+    }
+  }
 }
 
 TEST_CASE("steps(n) on a bed of lone spheres gives the bits of n calls of step(), on 1 and 2 threads", "[engine]") {

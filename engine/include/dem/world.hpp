@@ -131,6 +131,9 @@ class World {
   /// Number of active particle-particle and particle-wall contacts in the last step.
   std::size_t activeContactCount() const;
   PhaseTimes phaseTimes() const;
+  /// The threads' current shares of the contact pass's modelled work (WorldSettings::threadShares,
+  /// as corrected from their busy times); empty while the pass has not been cut into ranges.
+  std::vector<double> threadShares() const;
   /// Approximate heap memory of the engine state (unit: bytes).
   std::size_t memoryBytes() const;
 
