@@ -677,7 +677,7 @@ double largestMove2(const double* x, const double* x0, std::size_t k0, std::size
 template <class Done>
 void spinUntil(Done&& done) {
   for (int spins = 0; !done(); ++spins) {
-    if (spins < 4096) {
+    if (spins < 256) {
 #if defined(__x86_64__)
       __builtin_ia32_pause();
 #endif
@@ -808,7 +808,7 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
       // sphere the thread of its cut, which sets it from its slot. Nobody else writes a range's
       // spheres before every range has finished its pairs, so no barrier follows.
       const PairList& pl = w.pairs;
-#pragma omp for schedule(static, 1)
+#pragma omp for schedule(static, 1) nowait
       for (int t = 0; t < ranges; ++t) {
         auto zero = [&](std::size_t k0, std::size_t k1) {
           std::fill(s.force.begin() + static_cast<std::ptrdiff_t>(k0), s.force.begin() + static_cast<std::ptrdiff_t>(k1), Vec3::Zero());
@@ -987,15 +987,15 @@ void computeContactForces(WorldImpl& w, FusedDrift* drift) {
       w.wallForces.wallTorque[e] = r2.wallTorque;
       wallCount[e] = r2.contacts;
     };
-    // FusedDrift: range t's spheres have their forces once its boundary spheres have theirs and
-    // the wall entries are added (in the order of the pass below); the other threads read only
-    // boundary spheres (a range waits for every range before it adds to them, addBoundary()), so
-    // the interior ones move at once.
     // One thread per range (the loops' static schedule): its busy time is its range's.
     auto busyUntilHere = [&] {
       const int me = omp_get_thread_num();
       if (ranges > 1 && omp_get_num_threads() == ranges) w.balance.busy[static_cast<std::size_t>(me)].seconds += omp_get_wtime() - busyFrom - waited;
     };
+    // FusedDrift: range t's spheres have their forces once its boundary spheres have theirs and
+    // the wall entries are added (in the order of the pass below); the other threads read only
+    // boundary spheres (a range waits for every range before it adds to them, addBoundary()), so
+    // the interior ones move at once.
     auto driftRange = [&](int t) {
       const auto k0 = static_cast<std::size_t>(cut[t]), k1 = static_cast<std::size_t>(cut[t + 1]);
       if (nwp > 0)
