@@ -14,8 +14,9 @@ void computeContactForces(WorldImpl& w);
 /// The next step's first half (the pending kick, then kick and drift), run by the contact pass's
 /// threads on their own spheres as soon as each sphere's forces are complete, instead of in a
 /// pass of its own after the step (World::steps()). Only for a bed of lone spheres whose pair
-/// list is cut into one range per thread (WorldImpl::fusedDriftPossible()); done says whether
-/// the pass did it.
+/// list is cut into one range per thread, without bonds, drag, kinematic bodies, merged
+/// contacts or recorded events (World::stepOnce() and computeContactForces() check); done says
+/// whether the pass did it.
 struct FusedDrift {
   double maxSpeed = 0.0;  ///< (unit: m/s) integrateFirstHalf()'s check
   bool done = false;      ///< out: the spheres were moved

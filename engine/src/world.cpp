@@ -813,8 +813,12 @@ std::size_t World::memoryBytes() const {
        cap(b.torque) + cap(b.mass) + cap(b.inertia) + cap(b.fixed) + cap(b.simple) + cap(b.firstSphere) + cap(b.sphereCount);
   for (const PairList* p : {&w.pairs, &w.oldPairs}) m += cap(p->first) + cap(p->second) + cap(p->rowStart) + cap(p->colStart) + cap(p->colPair);
   for (const PairHistory* h : {&w.history, &w.oldHistory}) m += cap(h->xi) + cap(h->rolling) + cap(h->state);
-  for (const PairList* p : {&w.pairs, &w.oldPairs}) m += cap(p->owner);
+  for (const PairList* p : {&w.pairs, &w.oldPairs})
+    m += cap(p->owner) + cap(p->sphereCut) + cap(p->pairCut) + cap(p->partialSlot) + cap(p->partialStart) + cap(p->partialSphere) +
+         cap(p->partialApplyStart) + cap(p->partialApply) + cap(p->partialFirstPair) + cap(p->lentStart) + cap(p->lentSphere) +
+         cap(p->keptStart) + cap(p->keptSphere) + cap(p->rangeWaits);
   for (const auto& v : w.boundary) m += cap(v);
+  m += cap(w.partialForce) + cap(w.partialTorque);
   m += cap(w.wallPairs.sphere) + cap(w.wallPairs.wall) + cap(w.wallPairs.rowStart) + cap(w.oldWallPairs.sphere) + cap(w.oldWallPairs.wall) +
        cap(w.oldWallPairs.rowStart) + cap(w.wallHistory) + cap(w.oldWallHistory) + cap(w.wallForces.force) + cap(w.wallForces.torque) +
        cap(w.wallForces.wallTorque) + cap(w.wallCount) + cap(w.positionAtBuild) + cap(w.events) + cap(w.bondParams) + cap(w.bondOwner) + cap(w.merged);
