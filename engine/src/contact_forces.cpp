@@ -662,16 +662,6 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
   pl.ownerRanges = ranges;
 }
 
-/// The largest squared distance between x and x0 over the spheres [k0, k1) (3 doubles each).
-double largestMove2(const double* x, const double* x0, std::size_t k0, std::size_t k1) {
-  double most = 0.0;
-#pragma omp simd reduction(max : most)
-  for (std::size_t k = k0; k < k1; ++k) {
-    const double dx = x[3 * k] - x0[3 * k], dy = x[3 * k + 1] - x0[3 * k + 1], dz = x[3 * k + 2] - x0[3 * k + 2];
-    most = std::max(most, dx * dx + dy * dy + dz * dz);
-  }
-  return most;
-}
 
 /// Waits (spinning, then yielding: more threads than cores) until done() is true.
 template <class Done>
@@ -713,6 +703,16 @@ void correctShares(WorldImpl& w) {
 }
 
 }  // namespace
+
+double largestMove2(const double* x, const double* x0, std::size_t k0, std::size_t k1) {
+  double most = 0.0;
+#pragma omp simd reduction(max : most)
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double dx = x[3 * k] - x0[3 * k], dy = x[3 * k + 1] - x0[3 * k + 1], dz = x[3 * k + 2] - x0[3 * k + 2];
+    most = std::max(most, dx * dx + dy * dy + dz * dz);
+  }
+  return most;
+}
 
 void computeContactForces(WorldImpl& w) { computeContactForces(w, nullptr); }
 

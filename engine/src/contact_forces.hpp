@@ -1,14 +1,16 @@
 #pragma once
 /// Contact forces: the contact law over every neighbour pair and wall candidate, then the
 /// deterministic accumulation onto spheres and bodies.
+#include <cstddef>
+
 namespace dem {
 
 struct WorldImpl;
 
 /// Evaluates all contacts at the current positions/velocities and fills sphere and body forces,
 /// wall loads and (optionally) the contact event list. Bit-identical for any thread count: with
-/// one thread forces are scattered in pair order; with more, per-pair results are gathered per
-/// sphere in the same order.
+/// one thread forces are scattered in pair order; with more, each range adds to the spheres it
+/// owns, and the boundary spheres' results (slots, then held results) are added in the same order.
 void computeContactForces(WorldImpl& w);
 
 /// The next step's first half (the pending kick, then kick and drift), run by the contact pass's
@@ -25,6 +27,9 @@ struct FusedDrift {
 };
 /// computeContactForces(), then the drift if drift is not null and the pass can do it.
 void computeContactForces(WorldImpl& w, FusedDrift* drift);
+/// The largest squared distance between x and x0 over the spheres [k0, k1) (3 doubles each): the
+/// rebuild test's displacement since the last build, as one vector loop.
+double largestMove2(const double* x, const double* x0, std::size_t k0, std::size_t k1);
 /// Body force/torque from the sphere sums: F = sum F_s, T = sum (x_s - X) x F_s + T_s.
 void accumulateBodyForces(WorldImpl& w);
 /// Recomputes the live and moving sets (WorldImpl::liveSpheres) if they are stale, and zeroes the

@@ -508,13 +508,16 @@ bool needsRebuild(WorldImpl& w, const double* moved2 = nullptr) {
   // moved.
   auto moved = [&](std::size_t k) { return (w.spheres.position[k] - w.positionAtBuild[k]).squaredNorm(); };
   const auto& cut = w.pairs.sphereCut;
+  const double* x = w.spheres.position.empty() ? nullptr : w.spheres.position.data()->data();
+  const double* x0 = w.positionAtBuild.empty() ? nullptr : w.positionAtBuild.data()->data();
   if (moved2) {
     // taken as given
   } else if (w.movingAll && nt > 1 && n > 4096 && w.pairs.ownerRanges == nt && cut.size() == static_cast<std::size_t>(nt) + 1) {
 #pragma omp parallel for schedule(static, 1) num_threads(nt) reduction(max : maxD2)
     for (int t = 0; t < nt; ++t)
-      for (auto k = static_cast<std::size_t>(cut[static_cast<std::size_t>(t)]); k < static_cast<std::size_t>(cut[static_cast<std::size_t>(t) + 1]); ++k)
-        maxD2 = std::max(maxD2, moved(k));
+      maxD2 = std::max(maxD2, largestMove2(x, x0, static_cast<std::size_t>(cut[static_cast<std::size_t>(t)]), static_cast<std::size_t>(cut[static_cast<std::size_t>(t) + 1])));
+  } else if (w.movingAll && !(nt > 1 && n > 4096)) {
+    maxD2 = x ? largestMove2(x, x0, 0, n) : 0.0;
   } else {
 #pragma omp parallel for schedule(static) num_threads(nt) reduction(max : maxD2) if (nt > 1 && n > 4096)
     for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(n); ++kk)

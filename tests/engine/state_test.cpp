@@ -162,7 +162,7 @@ TEST_CASE("A sphere that one thread's pairs reach and another thread moves gets 
     const BodyIndex late = 5120;
     REQUIRE(w.view().bodies.position[static_cast<std::size_t>(late)].z() < 0.003);  // still on the floor, among the first layer
     const Vec3 x = w.view().bodies.position[static_cast<std::size_t>(late)];
-    CHECK((x.head<2>() - Vec3(0.004, 0.004, 0.0).head<2>()).norm() > 1e-4);  // pushed about by its partners
+    CHECK((x.head<2>() - Eigen::Vector2d(0.004, 0.004)).norm() > 1e-4);  // pushed about by its partners
     if (threads == 1) {
       CHECK(w.threadShares().empty());
       oneThread = stateWords(w);
