@@ -6,8 +6,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 #include <utility>
 
@@ -424,6 +427,70 @@ std::size_t World::freezeOutside(const Vec3& lo, const Vec3& hi) {
     }
   }
   return count;
+}
+
+namespace {
+
+/// v[k] = old v[from[k]] for every k.
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::size_t>& from) {
+  std::vector<T> out;
+  out.reserve(from.size());
+  for (const std::size_t k : from) out.push_back(v[k]);
+  v.swap(out);
+}
+
+}  // namespace
+
+std::vector<BodyIndex> World::sortBodies() {
+  WorldImpl& w = *mImpl;
+  if (w.stepCount > 0) throw std::logic_error(fmt::format("sortBodies: the world has already taken {} steps (sort before the first)", w.stepCount));
+  BodyStore& b = w.bodies;
+  SphereStore& s = w.spheres;
+  const std::size_t nb = b.size(), ns = s.size();
+  std::vector<BodyIndex> newIndex(nb);
+  if (nb == 0) return newIndex;
+  // Cells of the largest diameter over the bodies' bounding box; the axes by extent.
+  const double h = 2.0 * *std::max_element(s.radius.begin(), s.radius.end());
+  Vec3 lo = b.position[0], hi = b.position[0];
+  for (const Vec3& x : b.position) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  std::array<int, 3> axes{0, 1, 2};
+  const Vec3 extent = hi - lo;
+  std::stable_sort(axes.begin(), axes.end(), [&](int p, int q) { return extent[p] > extent[q]; });
+  auto cell = [&](std::size_t k, int a) { return static_cast<std::int64_t>(std::floor((b.position[k][a] - lo[a]) / h)); };
+  std::vector<std::array<std::int64_t, 3>> key(nb);
+  for (std::size_t k = 0; k < nb; ++k) key[k] = {cell(k, axes[0]), cell(k, axes[1]), cell(k, axes[2])};
+  std::vector<std::size_t> order(nb);  // old index of each new body
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t p, std::size_t q) { return key[p] < key[q]; });
+  // The spheres follow their bodies, each body's spheres in their order.
+  std::vector<std::size_t> sphereFrom;
+  sphereFrom.reserve(ns);
+  std::vector<std::int32_t> first(nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    const std::size_t o = order[k];
+    newIndex[o] = static_cast<BodyIndex>(k);
+    first[k] = static_cast<std::int32_t>(sphereFrom.size());
+    for (std::int32_t e = 0; e < b.sphereCount[o]; ++e) sphereFrom.push_back(static_cast<std::size_t>(b.firstSphere[o] + e));
+  }
+  permute(b.position, order), permute(b.velocity, order), permute(b.orientation, order), permute(b.angularMomentum, order);
+  permute(b.angularVelocity, order), permute(b.force, order), permute(b.torque, order), permute(b.mass, order);
+  permute(b.inertia, order), permute(b.fixed, order), permute(b.simple, order), permute(b.sphereCount, order);
+  b.firstSphere = std::move(first);
+  permute(s.position, sphereFrom), permute(s.motion, sphereFrom), permute(s.simple, sphereFrom), permute(s.comOffset, sphereFrom);
+  permute(s.radius, sphereFrom), permute(s.invMass, sphereFrom), permute(s.inertia, sphereFrom), permute(s.body, sphereFrom);
+  permute(s.material, sphereFrom), permute(s.localOffset, sphereFrom), permute(s.force, sphereFrom), permute(s.torque, sphereFrom);
+  permute(w.positionAtBuild, sphereFrom);
+  for (BodyIndex& x : s.body) x = newIndex[static_cast<std::size_t>(x)];
+  for (KinematicGroup& g : w.kinematic)
+    for (BodyIndex& x : g.bodies) x = newIndex[static_cast<std::size_t>(x)];
+  // Nothing has stepped: no contact history to carry over; the lists are built again.
+  w.pairs = {}, w.oldPairs = {}, w.history = {}, w.oldHistory = {};
+  w.wallPairs = {}, w.oldWallPairs = {}, w.wallHistory.clear(), w.oldWallHistory.clear();
+  w.bondOwnerRanges = 0, w.merged.clear(), w.events.clear();
+  w.needRebuild = true;
+  noteChange();
+  return newIndex;
 }
 
 double World::rayleighStep() const {

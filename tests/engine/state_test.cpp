@@ -2,6 +2,8 @@
 // determinism and checkpoint: 2 threads from the start, restart on 2 threads, merged contacts.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -198,6 +200,91 @@ TEST_CASE("steps(n) on a bed of lone spheres gives the bits of n calls of step()
       forces = forces && a.bodyForce(k) == b.bodyForce(k) && a.bodyTorque(k) == b.bodyTorque(k);
     CHECK(forces);
   }
+}
+
+TEST_CASE("sortBodies renumbers a bed along its longest axis and the bed moves as before", "[engine]") {
+  // makeBed: spheres and two-sphere clumps falling into a box. The sorted copy holds the same
+  // bodies in another order; only the order of the sums may differ, so after the fall the two
+  // must agree to within rounding grown by the contacts, far below a sphere's size (measured: to
+  // the bit, as a sphere's two or three contact forces add the same in either order).
+  World a = makeBed(1), b = makeBed(1);
+  const std::vector<BodyIndex> to = b.sortBodies();
+  REQUIRE(to.size() == a.bodyCount());
+  std::vector<int> seen(to.size(), 0);
+  for (const BodyIndex k : to) ++seen.at(static_cast<std::size_t>(k));
+  CHECK(std::all_of(seen.begin(), seen.end(), [](int n) { return n == 1; }));  // a permutation
+  CHECK(std::is_sorted(to.begin(), to.end()) == false);                        // and not the identity
+  {
+    // The cells along the axis of the largest extent never decrease (the radius bound: 1.7 mm).
+    const WorldView v = b.view();
+    Vec3 lo = v.bodies.position[0], hi = lo;
+    for (const Vec3& x : v.bodies.position) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+    int axis = 0;
+    (hi - lo).maxCoeff(&axis);
+    const double h = 2.0 * *std::max_element(v.spheres.radius.begin(), v.spheres.radius.end());
+    bool ordered = true;
+    for (std::size_t k = 1; k < v.bodies.size(); ++k)
+      ordered = ordered && std::floor((v.bodies.position[k][axis] - lo[axis]) / h) >= std::floor((v.bodies.position[k - 1][axis] - lo[axis]) / h);
+    CHECK(ordered);
+    // Every body keeps its spheres: the same sphere centres, body by body.
+    const WorldView u = a.view();
+    bool same = u.spheres.size() == v.spheres.size();
+    for (std::size_t si = 0; si < u.spheres.size() && same; ++si) {
+      const auto nb = static_cast<std::size_t>(to[static_cast<std::size_t>(u.spheres.body[si])]);
+      const Vec3 off = u.spheres.position[si] - u.bodies.position[static_cast<std::size_t>(u.spheres.body[si])];
+      bool found = false;
+      for (std::size_t sj = 0; sj < v.spheres.size() && !found; ++sj)
+        found = static_cast<std::size_t>(v.spheres.body[sj]) == nb && v.spheres.position[sj] - v.bodies.position[nb] == off;
+      same = found;
+    }
+    CHECK(same);
+  }
+  REQUIRE(a.advance(0.03));
+  REQUIRE(b.advance(0.03));
+  REQUIRE(a.activeContactCount() > 100);
+  CHECK(a.activeContactCount() == b.activeContactCount());
+  double most = 0.0;
+  for (std::size_t k = 0; k < to.size(); ++k)
+    most = std::max(most, (a.view().bodies.position[k] - b.view().bodies.position[static_cast<std::size_t>(to[k])]).norm());
+  INFO("largest difference of a body position: " << most << " m");
+  CHECK(most < 1e-9);
+  CHECK(b.energy().kinetic() == Approx(a.energy().kinetic()).epsilon(1e-6));
+  CHECK_THROWS_AS(b.sortBodies(), std::logic_error);  // after the first step
+}
+
+TEST_CASE("A sorted bed gives the same bits on 2 threads as on 1, and its kinematic groups follow", "[engine]") {
+  // The 5120-sphere bed in cell order: the threads' cut now runs across the rows of the box.
+  std::vector<double> oneThread;
+  for (const int threads : {1, 2}) {
+    INFO(threads << " thread(s)");
+    World w = loneBed(threads, false, false, 0.0, 16);
+    w.sortBodies();
+    REQUIRE(w.steps(1500));
+    REQUIRE(w.activeContactCount() > 1000);
+    if (threads == 1) oneThread = stateWords(w);
+    else CHECK(sameBits(stateWords(w), oneThread));
+  }
+  // A kinematic group registered before the sort moves its own bodies after it.
+  World w = loneBed(1, true, false);
+  std::vector<BodyIndex> group;
+  for (BodyIndex k = 0; k < static_cast<BodyIndex>(w.bodyCount()); ++k)
+    if (w.view().bodies.position[static_cast<std::size_t>(k)].z() < 0.002 && group.size() < 12) {
+      w.setBodyFixed(k, true);
+      group.push_back(k);
+    }
+  REQUIRE(group.size() == 12);
+  const Vec3 u(0.0, 0.0, 0.01);
+  w.addKinematicGroup(group, [u](double t) {
+    WallState st;
+    st.pose = Pose(Eigen::Translation3d(u * t));
+    st.velocity = u;
+    return st;
+  });
+  const std::vector<BodyIndex> to = w.sortBodies();
+  REQUIRE(w.steps(10));
+  std::size_t moving = 0;
+  for (const BodyIndex k : group) moving += w.view().bodies.velocity[static_cast<std::size_t>(to[static_cast<std::size_t>(k)])] == u ? 1 : 0;
+  CHECK(moving == group.size());
 }
 
 TEST_CASE("A bed of lone spheres rebuilds its neighbour list exactly when a sphere has moved half the skin", "[engine]") {

@@ -84,6 +84,14 @@ class World {
   void setBodyPose(BodyIndex b, const Vec3& centreOfMass, const Quat& orientation);
   /// Removes nothing; marks bodies outside the box (min, max corners, m) as fixed. Returns how many.
   std::size_t freezeOutside(const Vec3& lo, const Vec3& hi);
+  /// Renumbers the bodies (and their spheres with them) in the order of cells of the largest
+  /// sphere diameter, the bed's longest axis slowest and its shortest fastest; bodies of one cell
+  /// keep their order. The particles and the physics do not change, only the storage order and
+  /// so the order of the sums. The threads' ranges of the contact pass are contiguous in this
+  /// order, so they meet across the bed's smallest section, and fewer spheres lie on the cut
+  /// (the same idea as LAMMPS's atom sorting). Returns the new index of each old body index;
+  /// kinematic groups are renumbered. Throws std::logic_error once the world has stepped.
+  std::vector<BodyIndex> sortBodies();
 
   /// One time step (velocity Verlet). On NaN or runaway speed it returns a StepError with a dump of the
   /// offending bodies (the state is that after the failed step); a time step above the stable
