@@ -163,6 +163,8 @@ void registerExtraCommands(CLI::App& app) {
   settle->add_option("--blocks", so->blocks, "timed blocks (the median is reported)");
   settle->add_option("--settle-steps", so->settleSteps, "settling steps before timing");
   settle->add_option("--particle", so->particle, "sphere, clump9 (9-sphere clumps) or bonded (lattice neighbours bonded at t = 0)");
+  settle->add_option("--order", so->order, "cells: sort the bodies into cells along the bed's axes (World::sortBodies) before settling; file: the lattice's order")
+      ->check(CLI::IsMember({"cells", "file"}));
   settle->add_option("--peer-ranks", so->peerRanks, "MPI ranks for LIGGGHTS");
   settle->add_option("--repeat", so->repeats, "rounds of ours and LIGGGHTS, alternating; medians printed last")->check(CLI::Range(1, 20));
   auto noPeer = std::make_shared<bool>(false);
@@ -180,6 +182,7 @@ void registerExtraCommands(CLI::App& app) {
   scaling->add_option("--block-particle-steps", sc->blockParticleSteps, "particle-steps per block, the same for every bed (1e4-1e10)");
   scaling->add_option("--settle-steps", sc->settleSteps, "settling steps before timing (0-1000000)");
   scaling->add_option("--particle", sc->particle, "sphere, clump9 or bonded, as bench settle");
+  scaling->add_option("--order", sc->order, "cells or file, as bench settle")->check(CLI::IsMember({"cells", "file"}));
   scaling->add_option("--plot", sc->plot, "also write a PNG of every bed's cost, round by round");
   scaling->callback([sc] { setExitCode(bench::runScalingBench(*sc)); });
   auto ro = std::make_shared<bench::RenderBenchOptions>();

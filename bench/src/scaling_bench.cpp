@@ -69,14 +69,15 @@ int runScalingBench(const ScalingBenchOptions& o) {
   }
   try {
     std::cout << fmt::format("scaling benchmark: {} lattice(s) x {} thread count(s) = {} beds, {} rounds, {:g} particle-steps per block, "
-                             "particle '{}'\n",
-                             o.lattices.size(), o.threads.size(), o.lattices.size() * o.threads.size(), o.rounds, o.blockParticleSteps, o.particle);
+                             "particle '{}', bodies in {} order\n",
+                             o.lattices.size(), o.threads.size(), o.lattices.size() * o.threads.size(), o.rounds, o.blockParticleSteps, o.particle,
+                             o.order == "cells" ? "cell (World::sortBodies)" : "the file's");
     std::vector<Bed> beds;
     for (const std::string& path : o.lattices) {
       const Lattice lattice = readLattice(path, "bench scaling: --lattice");
       for (int t : o.threads) {
         const auto t0 = Clock::now();
-        Bed b{path, t, buildSettleWorld(lattice, o.particle, t), 1, {}, {}};
+        Bed b{path, t, buildSettleWorld(lattice, o.particle, t, o.order == "cells"), 1, {}, {}};
         stepOrThrow(b.world, o.settleSteps, "bench scaling");
         stepOrThrow(b.world, cWarmupSteps, "bench scaling");
         b.steps = std::max(1, static_cast<int>(std::lround(o.blockParticleSteps / static_cast<double>(b.bodies()))));

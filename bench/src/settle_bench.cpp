@@ -101,7 +101,7 @@ Lattice readLattice(const std::string& path, const std::string& command) {
   return l;
 }
 
-World buildSettleWorld(const Lattice& lat, const std::string& particle, int threads) {
+World buildSettleWorld(const Lattice& lat, const std::string& particle, int threads, bool sortCells) {
   const double R = 1.35e-3;
   WorldSettings s;
   s.timeStep = 1e-5;
@@ -147,6 +147,7 @@ World buildSettleWorld(const Lattice& lat, const std::string& particle, int thre
   } else {
     throw std::runtime_error("bench: --particle '" + particle + "' unknown (allowed: sphere, clump9, bonded)");
   }
+  if (sortCells) w.sortBodies();
   return w;
 }
 
@@ -162,7 +163,7 @@ std::string phaseSplit(const PhaseTimes& before, const PhaseTimes& after, double
 }
 
 SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) {
-  World w = buildSettleWorld(readLattice(o.lattice, "bench settle"), o.particle, o.threads);
+  World w = buildSettleWorld(readLattice(o.lattice, "bench settle"), o.particle, o.threads, o.order == "cells");
   SettleBenchResult r;
   r.particles = w.bodyCount();
   r.spheres = w.sphereCount();
@@ -312,7 +313,8 @@ std::string coreProbeReport(double before, double after, const char* span) {
 int runSettleBench(const SettleBenchOptions& o) {
   try {
     if (o.repeats < 1 || o.repeats > 20) throw std::runtime_error(fmt::format("bench settle: --repeat {} must be in 1-20", o.repeats));
-    std::cout << fmt::format("settle benchmark: lattice {}, {} thread(s), particle '{}'\n", o.lattice, o.threads, o.particle);
+    std::cout << fmt::format("settle benchmark: lattice {}, {} thread(s), particle '{}', bodies in {} order\n", o.lattice, o.threads, o.particle,
+                             o.order == "cells" ? "cell (World::sortBodies)" : "the file's");
     std::vector<double> oursNs, peerNs, ratios;
     for (int round = 0; round < o.repeats; ++round) {
       if (o.repeats > 1) std::cout << fmt::format("round {} of {}\n", round + 1, o.repeats);

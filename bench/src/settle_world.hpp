@@ -19,7 +19,8 @@ Lattice readLattice(const std::string& path, const std::string& command);
 /// The peers' set-up on that lattice: R = 1.35 mm spheres (or 9-sphere clumps of the same size,
 /// "clump9", or bonded lattice neighbours, "bonded") in a closed box of six planes, Hertz-Mindlin
 /// with type A rolling, dt = 1e-5 s, `threads` OpenMP threads. Throws on an unknown particle.
-World buildSettleWorld(const Lattice& lattice, const std::string& particle, int threads);
+/// sortCells: World::sortBodies() once the bed is built (else the file's order).
+World buildSettleWorld(const Lattice& lattice, const std::string& particle, int threads, bool sortCells);
 
 /// w.steps(steps), or std::runtime_error("COMMAND: the step's error") (a NaN or runaway bed).
 void stepOrThrow(World& w, int steps, const char* command);

@@ -20,6 +20,7 @@ struct ScalingBenchOptions {
   double blockParticleSteps = 2e7;     ///< particle-steps per block, the same for every bed (1e4-1e10)
   int settleSteps = 2500;              ///< settling steps before timing (0-1000000)
   std::string particle = "sphere";     ///< as bench settle's --particle
+  std::string order = "cells";         ///< as bench settle's --order
   std::string plot;                    ///< if set, a PNG of every bed's cost per round (the host's drift in view)
 };
 

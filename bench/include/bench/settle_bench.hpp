@@ -20,6 +20,7 @@ struct SettleBenchOptions {
   std::string peerDir;        ///< folder with ligg_*.in; empty = $SEEDLAB_SHARED_DIR/bench/peers or ../shared/bench/peers
   std::string workDir = "/tmp/seedlab_bench";  ///< scratch for the peer's restart and logs
   std::string particle = "sphere";  ///< "sphere", "clump9" (each sphere a 9-sphere clump of the same size) or "bonded" (bonded soil)
+  std::string order = "cells";      ///< "cells": World::sortBodies() after loading; "file": the lattice file's order
 };
 
 /// Result of our engine's run.
