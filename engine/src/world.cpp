@@ -10,6 +10,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <utility>
@@ -452,12 +453,18 @@ std::vector<BodyIndex> World::sortBodies() {
   if (nb == 0) return newIndex;
   // Cells of the largest diameter over the bodies' bounding box; the axes by extent.
   const double h = 2.0 * *std::max_element(s.radius.begin(), s.radius.end());
-  Vec3 lo = b.position[0], hi = b.position[0];
-  for (const Vec3& x : b.position) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& x : b.position)
+    if (x.allFinite()) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  if (!(lo.array() <= hi.array()).all()) lo = hi = Vec3::Zero();
   std::array<int, 3> axes{0, 1, 2};
   const Vec3 extent = hi - lo;
   std::stable_sort(axes.begin(), axes.end(), [&](int p, int q) { return extent[p] > extent[q]; });
-  auto cell = [&](std::size_t k, int a) { return static_cast<std::int64_t>(std::floor((b.position[k][a] - lo[a]) / h)); };
+  // A body at a non-finite position (which the first step would report) goes last.
+  auto cell = [&](std::size_t k, int a) {
+    const double c = std::floor((b.position[k][a] - lo[a]) / h);
+    return c >= 0.0 && c < 0x1p62 ? static_cast<std::int64_t>(c) : std::int64_t{1} << 62;
+  };
   std::vector<std::array<std::int64_t, 3>> key(nb);
   for (std::size_t k = 0; k < nb; ++k) key[k] = {cell(k, axes[0]), cell(k, axes[1]), cell(k, axes[2])};
   std::vector<std::size_t> order(nb);  // old index of each new body
