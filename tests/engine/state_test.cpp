@@ -215,7 +215,7 @@ TEST_CASE("sortBodies renumbers a bed along its longest axis and the bed moves a
   CHECK(std::all_of(seen.begin(), seen.end(), [](int n) { return n == 1; }));  // a permutation
   CHECK(std::is_sorted(to.begin(), to.end()) == false);                        // and not the identity
   {
-    // The cells along the axis of the largest extent never decrease (the radius bound: 1.7 mm).
+    // The cells along the axis of the largest extent never decrease.
     const WorldView v = b.view();
     Vec3 lo = v.bodies.position[0], hi = lo;
     for (const Vec3& x : v.bodies.position) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
@@ -253,7 +253,8 @@ TEST_CASE("sortBodies renumbers a bed along its longest axis and the bed moves a
 }
 
 TEST_CASE("A sorted bed gives the same bits on 2 threads as on 1, and its kinematic groups follow", "[engine]") {
-  // The 5120-sphere bed in cell order: the threads' cut now runs across the rows of the box.
+  // The 5120-sphere bed in cell order (its tallest axis slowest, then x, then y, where it was
+  // added with y slower than x): other pairs, rows and cut than in the order of addition.
   std::vector<double> oneThread;
   for (const int threads : {1, 2}) {
     INFO(threads << " thread(s)");
