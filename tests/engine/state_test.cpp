@@ -281,11 +281,18 @@ TEST_CASE("A sorted bed gives the same bits on 2 threads as on 1, and its kinema
     st.velocity = u;
     return st;
   });
+  std::vector<Vec3> start;
+  for (const BodyIndex k : group) start.push_back(w.view().bodies.position[static_cast<std::size_t>(k)]);
   const std::vector<BodyIndex> to = w.sortBodies();
   REQUIRE(w.steps(10));
-  std::size_t moving = 0;
-  for (const BodyIndex k : group) moving += w.view().bodies.velocity[static_cast<std::size_t>(to[static_cast<std::size_t>(k)])] == u ? 1 : 0;
-  CHECK(moving == group.size());
+  // Each body of the group has risen by u t from where it was (its velocity was set at
+  // registration, so the position is the check).
+  std::size_t moved = 0;
+  for (std::size_t g = 0; g < group.size(); ++g) {
+    const Vec3 d = w.view().bodies.position[static_cast<std::size_t>(to[static_cast<std::size_t>(group[g])])] - start[g];
+    moved += (d - u * w.time()).norm() < 1e-12 ? 1 : 0;
+  }
+  CHECK(moved == group.size());
 }
 
 TEST_CASE("A bed of lone spheres rebuilds its neighbour list exactly when a sphere has moved half the skin", "[engine]") {
