@@ -41,10 +41,8 @@ template <class IO, class W, class SS, class BS>
 void fields(IO& io, W& w, SS& s, BS& b) {
   io.pod(w.time); io.pod(w.stepCount); io.pod(w.skin); io.pod(w.reach); io.pod(w.wallReachRadius); io.pod(w.minRadius);
   io.pod(w.wallWork); io.pod(w.energyInput); io.pod(w.dissipatedCarry); io.pod(w.settings.timeStep);
-  io.vec(s.position); io.vec(s.motion); io.vec(s.simple); io.vec(s.comOffset); io.vec(s.radius); io.vec(s.invMass); io.vec(s.inertia);
-  io.vec(s.body); io.vec(s.material); io.vec(s.localOffset); io.vec(s.force); io.vec(s.torque);
-  io.vec(b.position); io.vec(b.velocity); io.vec(b.orientation); io.vec(b.angularMomentum); io.vec(b.angularVelocity); io.vec(b.force);
-  io.vec(b.torque); io.vec(b.mass); io.vec(b.inertia); io.vec(b.fixed); io.vec(b.simple); io.vec(b.firstSphere); io.vec(b.sphereCount);
+  s.forEachColumn([&](auto& c) { io.vec(c); });
+  b.forEachColumn([&](auto& c) { io.vec(c); });
   io.vec(w.pairs.first); io.vec(w.pairs.second); io.vec(w.history.xi); io.vec(w.history.rolling); io.vec(w.history.jkrRadius); io.vec(w.history.state);
   io.vec(w.wallPairs.sphere); io.vec(w.wallPairs.wall); io.vec(w.wallPairs.rowStart); io.vec(w.wallHistory);
   io.vec(w.wallForces.force); io.vec(w.wallForces.torque); io.vec(w.wallForces.wallTorque);

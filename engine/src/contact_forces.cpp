@@ -662,7 +662,6 @@ void updatePairOwners(PairList& pl, std::size_t ns, int ranges, const std::uint8
   pl.ownerRanges = ranges;
 }
 
-
 /// Waits (spinning, then yielding: more threads than cores) until done() is true.
 template <class Done>
 void spinUntil(Done&& done) {

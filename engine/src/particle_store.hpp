@@ -27,6 +27,15 @@ struct SphereStore {
   std::vector<Vec3> force;
   std::vector<Vec3> torque;
   std::size_t size() const { return radius.size(); }
+  /// f(column) for every column, in declaration order (the checkpoint's order; World::sortBodies).
+  template <class F> void forEachColumn(F&& f) { eachColumn(*this, f); }
+  template <class F> void forEachColumn(F&& f) const { eachColumn(*this, f); }
+
+ private:
+  template <class Self, class F> static void eachColumn(Self& s, F& f) {
+    f(s.position), f(s.motion), f(s.simple), f(s.comOffset), f(s.radius), f(s.invMass), f(s.inertia), f(s.body), f(s.material),
+        f(s.localOffset), f(s.force), f(s.torque);
+  }
 };
 
 /// Rigid bodies.
@@ -45,6 +54,15 @@ struct BodyStore {
   std::vector<std::int32_t> firstSphere;
   std::vector<std::int32_t> sphereCount;
   std::size_t size() const { return mass.size(); }
+  /// f(column) for every column, in declaration order (the checkpoint's order; World::sortBodies).
+  template <class F> void forEachColumn(F&& f) { eachColumn(*this, f); }
+  template <class F> void forEachColumn(F&& f) const { eachColumn(*this, f); }
+
+ private:
+  template <class Self, class F> static void eachColumn(Self& b, F& f) {
+    f(b.position), f(b.velocity), f(b.orientation), f(b.angularMomentum), f(b.angularVelocity), f(b.force), f(b.torque), f(b.mass),
+        f(b.inertia), f(b.fixed), f(b.simple), f(b.firstSphere), f(b.sphereCount);
+  }
 };
 
 }  // namespace dem

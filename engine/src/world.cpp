@@ -480,13 +480,9 @@ std::vector<BodyIndex> World::sortBodies() {
     first[k] = static_cast<std::int32_t>(sphereFrom.size());
     for (std::int32_t e = 0; e < b.sphereCount[o]; ++e) sphereFrom.push_back(static_cast<std::size_t>(b.firstSphere[o] + e));
   }
-  permute(b.position, order), permute(b.velocity, order), permute(b.orientation, order), permute(b.angularMomentum, order);
-  permute(b.angularVelocity, order), permute(b.force, order), permute(b.torque, order), permute(b.mass, order);
-  permute(b.inertia, order), permute(b.fixed, order), permute(b.simple, order), permute(b.sphereCount, order);
+  b.forEachColumn([&](auto& c) { permute(c, order); });
   b.firstSphere = std::move(first);
-  permute(s.position, sphereFrom), permute(s.motion, sphereFrom), permute(s.simple, sphereFrom), permute(s.comOffset, sphereFrom);
-  permute(s.radius, sphereFrom), permute(s.invMass, sphereFrom), permute(s.inertia, sphereFrom), permute(s.body, sphereFrom);
-  permute(s.material, sphereFrom), permute(s.localOffset, sphereFrom), permute(s.force, sphereFrom), permute(s.torque, sphereFrom);
+  s.forEachColumn([&](auto& c) { permute(c, sphereFrom); });
   permute(w.positionAtBuild, sphereFrom);
   for (BodyIndex& x : s.body) x = newIndex[static_cast<std::size_t>(x)];
   for (KinematicGroup& g : w.kinematic)
@@ -495,8 +491,8 @@ std::vector<BodyIndex> World::sortBodies() {
   w.pairs = {}, w.oldPairs = {}, w.history = {}, w.oldHistory = {};
   w.wallPairs = {}, w.oldWallPairs = {}, w.wallHistory.clear(), w.oldWallHistory.clear();
   w.bondOwnerRanges = 0, w.merged.clear(), w.events.clear();
-  w.needRebuild = true;
   noteChange();
+  particlesChanged(w);
   return newIndex;
 }
 

@@ -213,7 +213,7 @@ TEST_CASE("sortBodies renumbers a bed along its longest axis and the bed moves a
   std::vector<int> seen(to.size(), 0);
   for (const BodyIndex k : to) ++seen.at(static_cast<std::size_t>(k));
   CHECK(std::all_of(seen.begin(), seen.end(), [](int n) { return n == 1; }));  // a permutation
-  CHECK(std::is_sorted(to.begin(), to.end()) == false);                        // and not the identity
+  CHECK_FALSE(std::is_sorted(to.begin(), to.end()));                           // and not the identity
   {
     // The cells along the axis of the largest extent never decrease.
     const WorldView v = b.view();
