@@ -71,13 +71,13 @@ int runScalingBench(const ScalingBenchOptions& o) {
     std::cout << fmt::format("scaling benchmark: {} lattice(s) x {} thread count(s) = {} beds, {} rounds, {:g} particle-steps per block, "
                              "particle '{}', bodies in {} order\n",
                              o.lattices.size(), o.threads.size(), o.lattices.size() * o.threads.size(), o.rounds, o.blockParticleSteps, o.particle,
-                             o.order == "cells" ? "cell (World::sortBodies)" : "the file's");
+                             orderName(o.order));
     std::vector<Bed> beds;
     for (const std::string& path : o.lattices) {
       const Lattice lattice = readLattice(path, "bench scaling: --lattice");
       for (int t : o.threads) {
         const auto t0 = Clock::now();
-        Bed b{path, t, buildSettleWorld(lattice, o.particle, t, o.order == "cells"), 1, {}, {}};
+        Bed b{path, t, buildSettleWorld(lattice, o.particle, t, sortsCells(o.order)), 1, {}, {}};
         stepOrThrow(b.world, o.settleSteps, "bench scaling");
         stepOrThrow(b.world, cWarmupSteps, "bench scaling");
         b.steps = std::max(1, static_cast<int>(std::lround(o.blockParticleSteps / static_cast<double>(b.bodies()))));

@@ -163,7 +163,7 @@ std::string phaseSplit(const PhaseTimes& before, const PhaseTimes& after, double
 }
 
 SettleBenchResult measureSettle(const SettleBenchOptions& o, std::ostream& log) {
-  World w = buildSettleWorld(readLattice(o.lattice, "bench settle"), o.particle, o.threads, o.order == "cells");
+  World w = buildSettleWorld(readLattice(o.lattice, "bench settle"), o.particle, o.threads, sortsCells(o.order));
   SettleBenchResult r;
   r.particles = w.bodyCount();
   r.spheres = w.sphereCount();
@@ -314,7 +314,7 @@ int runSettleBench(const SettleBenchOptions& o) {
   try {
     if (o.repeats < 1 || o.repeats > 20) throw std::runtime_error(fmt::format("bench settle: --repeat {} must be in 1-20", o.repeats));
     std::cout << fmt::format("settle benchmark: lattice {}, {} thread(s), particle '{}', bodies in {} order\n", o.lattice, o.threads, o.particle,
-                             o.order == "cells" ? "cell (World::sortBodies)" : "the file's");
+                             orderName(o.order));
     std::vector<double> oursNs, peerNs, ratios;
     for (int round = 0; round < o.repeats; ++round) {
       if (o.repeats > 1) std::cout << fmt::format("round {} of {}\n", round + 1, o.repeats);

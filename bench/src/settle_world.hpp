@@ -19,6 +19,10 @@ Lattice readLattice(const std::string& path, const std::string& command);
 /// The peers' set-up on that lattice: R = 1.35 mm spheres (or 9-sphere clumps of the same size,
 /// "clump9", or bonded lattice neighbours, "bonded") in a closed box of six planes, Hertz-Mindlin
 /// with type A rolling, dt = 1e-5 s, `threads` OpenMP threads. Throws on an unknown particle.
+/// The benchmarks' --order: "cells" sorts the bed (World::sortBodies), "file" keeps the lattice's order.
+inline bool sortsCells(const std::string& order) { return order == "cells"; }
+/// The order as the benchmarks' first line names it.
+inline const char* orderName(const std::string& order) { return sortsCells(order) ? "cell (World::sortBodies)" : "the file's"; }
 /// sortCells: World::sortBodies() once the bed is built (else the file's order).
 World buildSettleWorld(const Lattice& lattice, const std::string& particle, int threads, bool sortCells);
 
